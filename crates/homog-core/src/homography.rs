@@ -1,0 +1,346 @@
+//! The [`Homography`] type: a 3×3 matrix with the `x_dst ~ H · x_src` convention.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::error::{Error, Result};
+use crate::types::Point2;
+
+/// Relative size below which `h33` is treated as zero when normalising (SPEC §1).
+pub const H33_RELATIVE_TOLERANCE: f64 = 1e-8;
+
+/// How a [`Homography`]'s scale was fixed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Normalization {
+    /// Scaled so that `h33 = 1` (the usual case).
+    H33,
+    /// `|h33|` was below `1e-8·‖H‖_F`, so H was scaled to unit Frobenius norm instead.
+    UnitNorm,
+    /// Left at the scale the producer gave it (e.g. the seed's Gauss–Jordan form).
+    Unnormalized,
+}
+
+impl Normalization {
+    /// The short name used in JSON output and Python: `"h33"`, `"unit"` or `"none"`.
+    ///
+    /// ```
+    /// assert_eq!(homog_core::Normalization::H33.as_str(), "h33");
+    /// ```
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Normalization::H33 => "h33",
+            Normalization::UnitNorm => "unit",
+            Normalization::Unnormalized => "none",
+        }
+    }
+}
+
+/// A planar homography, `x_dst ~ H · x_src`, row-major 3×3, `f64`.
+///
+/// Constructed through [`Homography::from_matrix`] (which applies the `h33 = 1` / unit-norm rule
+/// of the crate docs) or returned by the estimators. The matrix is always finite and non-singular.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Homography {
+    m: Matrix3<f64>,
+    normalization: Normalization,
+}
+
+impl Homography {
+    /// The identity map.
+    ///
+    /// ```
+    /// use homog_core::{Homography, Point2};
+    /// assert_eq!(Homography::identity().map(Point2::new(3.0, 4.0)), Point2::new(3.0, 4.0));
+    /// ```
+    pub fn identity() -> Self {
+        Homography {
+            m: Matrix3::identity(),
+            normalization: Normalization::H33,
+        }
+    }
+
+    /// Build from a matrix and normalise it: `h33 = 1` when `|h33| ≥ 1e-8·‖H‖_F`, else unit
+    /// Frobenius norm. Errors on non-finite entries or a singular matrix.
+    ///
+    /// ```
+    /// use homog_core::{Homography, Normalization};
+    /// use nalgebra::Matrix3;
+    /// let h = Homography::from_matrix(Matrix3::new(2.0, 0.0, 4.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0)).unwrap();
+    /// assert_eq!(h.matrix()[(0, 2)], 2.0);
+    /// assert_eq!(h.normalization(), Normalization::H33);
+    /// assert!(Homography::from_matrix(Matrix3::zeros()).is_err());
+    /// ```
+    pub fn from_matrix(m: Matrix3<f64>) -> Result<Self> {
+        let (m, normalization) = normalize_matrix(&m)?;
+        Ok(Homography { m, normalization })
+    }
+
+    /// Build from a matrix without rescaling it (still checked for finiteness and singularity).
+    ///
+    /// ```
+    /// use homog_core::{Homography, Normalization};
+    /// use nalgebra::Matrix3;
+    /// let h = Homography::from_matrix_unnormalized(Matrix3::identity() * 3.0).unwrap();
+    /// assert_eq!(h.normalization(), Normalization::Unnormalized);
+    /// ```
+    pub fn from_matrix_unnormalized(m: Matrix3<f64>) -> Result<Self> {
+        check_matrix(&m)?;
+        Ok(Homography {
+            m,
+            normalization: Normalization::Unnormalized,
+        })
+    }
+
+    /// Build from three rows and normalise (see [`Homography::from_matrix`]).
+    ///
+    /// ```
+    /// use homog_core::Homography;
+    /// let h = Homography::from_rows([[1.0, 0.0, 5.0], [0.0, 1.0, -2.0], [0.0, 0.0, 1.0]]).unwrap();
+    /// assert_eq!(h.to_rows()[0][2], 5.0);
+    /// ```
+    pub fn from_rows(rows: [[f64; 3]; 3]) -> Result<Self> {
+        Self::from_matrix(Matrix3::from_fn(|r, c| rows[r][c]))
+    }
+
+    /// The matrix.
+    ///
+    /// ```
+    /// assert_eq!(homog_core::Homography::identity().matrix()[(2, 2)], 1.0);
+    /// ```
+    pub fn matrix(&self) -> &Matrix3<f64> {
+        &self.m
+    }
+
+    /// The matrix as three rows (row-major).
+    ///
+    /// ```
+    /// assert_eq!(homog_core::Homography::identity().to_rows()[1], [0.0, 1.0, 0.0]);
+    /// ```
+    pub fn to_rows(&self) -> [[f64; 3]; 3] {
+        std::array::from_fn(|r| std::array::from_fn(|c| self.m[(r, c)]))
+    }
+
+    /// The matrix row-major as 9 numbers.
+    ///
+    /// ```
+    /// assert_eq!(homog_core::Homography::identity().to_row_major()[4], 1.0);
+    /// ```
+    pub fn to_row_major(&self) -> [f64; 9] {
+        std::array::from_fn(|i| self.m[(i / 3, i % 3)])
+    }
+
+    /// Which scale convention the matrix carries.
+    ///
+    /// ```
+    /// use homog_core::{Homography, Normalization};
+    /// assert_eq!(Homography::identity().normalization(), Normalization::H33);
+    /// ```
+    pub fn normalization(&self) -> Normalization {
+        self.normalization
+    }
+
+    /// Re-scale with a chosen convention: `H33` (falling back to unit norm when `h33 ≈ 0`),
+    /// `UnitNorm`, or `Unnormalized` (unchanged).
+    ///
+    /// ```
+    /// use homog_core::{Homography, Normalization};
+    /// let h = Homography::identity().normalized(Normalization::UnitNorm);
+    /// assert!((h.matrix().norm() - 1.0).abs() < 1e-15);
+    /// ```
+    pub fn normalized(&self, how: Normalization) -> Self {
+        match how {
+            Normalization::Unnormalized => *self,
+            Normalization::H33 => {
+                let (m, normalization) = normalize_matrix(&self.m).unwrap_or((self.m, self.normalization));
+                Homography { m, normalization }
+            }
+            Normalization::UnitNorm => Homography {
+                m: unit_norm(&self.m),
+                normalization: Normalization::UnitNorm,
+            },
+        }
+    }
+
+    /// Map a point. A point on the vanishing line maps to non-finite coordinates; use
+    /// [`Homography::try_map`] to detect it.
+    ///
+    /// ```
+    /// use homog_core::{Homography, Point2};
+    /// let h = Homography::from_rows([[2.0, 0.0, 1.0], [0.0, 2.0, 0.0], [0.0, 0.0, 1.0]]).unwrap();
+    /// assert_eq!(h.map(Point2::new(1.0, 1.0)), Point2::new(3.0, 2.0));
+    /// ```
+    pub fn map(&self, p: Point2) -> Point2 {
+        let q = self.m * Vector3::new(p.x, p.y, 1.0);
+        Point2::new(q.x / q.z, q.y / q.z)
+    }
+
+    /// Map a point, or `None` when it lies on (or numerically at) the vanishing line.
+    ///
+    /// ```
+    /// use homog_core::{Homography, Point2};
+    /// let h = Homography::from_rows([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 1.0]]).unwrap();
+    /// assert!(h.try_map(Point2::new(-1.0, 0.0)).is_none());
+    /// assert!(h.try_map(Point2::new(1.0, 0.0)).is_some());
+    /// ```
+    pub fn try_map(&self, p: Point2) -> Option<Point2> {
+        let m = &self.m;
+        let w = m[(2, 0)] * p.x + m[(2, 1)] * p.y + m[(2, 2)];
+        let scale = (m[(2, 0)] * p.x).abs() + (m[(2, 1)] * p.y).abs() + m[(2, 2)].abs();
+        if !(w.abs() > 1e-14 * scale) {
+            return None;
+        }
+        let q = Point2::new(
+            (m[(0, 0)] * p.x + m[(0, 1)] * p.y + m[(0, 2)]) / w,
+            (m[(1, 0)] * p.x + m[(1, 1)] * p.y + m[(1, 2)]) / w,
+        );
+        (q.x.is_finite() && q.y.is_finite()).then_some(q)
+    }
+
+    /// Map many points; errors with [`Error::AtInfinity`] naming the first point that maps to
+    /// infinity, or [`Error::NonFinite`] for a non-finite input.
+    ///
+    /// ```
+    /// use homog_core::{Homography, Point2};
+    /// let out = Homography::identity().map_points(&[Point2::new(1.0, 2.0)]).unwrap();
+    /// assert_eq!(out[0], Point2::new(1.0, 2.0));
+    /// ```
+    pub fn map_points(&self, pts: &[Point2]) -> Result<Vec<Point2>> {
+        crate::types::check_finite_points(pts, "points")?;
+        pts.iter()
+            .enumerate()
+            .map(|(index, p)| self.try_map(*p).ok_or(Error::AtInfinity { index }))
+            .collect()
+    }
+
+    /// The inverse map (normalised by the same rule), or `None` when numerically singular.
+    ///
+    /// ```
+    /// use homog_core::{Homography, Point2};
+    /// let h = Homography::from_rows([[2.0, 0.1, 5.0], [0.0, 1.5, -3.0], [1e-3, 0.0, 1.0]]).unwrap();
+    /// let p = Point2::new(10.0, 20.0);
+    /// let back = h.inverse().unwrap().map(h.map(p));
+    /// assert!((back - p).norm() < 1e-9);
+    /// ```
+    pub fn inverse(&self) -> Option<Homography> {
+        let inv = self.m.try_inverse()?;
+        let normalization = match self.normalization {
+            Normalization::Unnormalized => Normalization::H33,
+            n => n,
+        };
+        Some(self_normalized(inv, normalization)?)
+    }
+
+    /// Composition `self ∘ first`: the map that applies `first`, then `self` (matrix
+    /// `self · first`).
+    ///
+    /// ```
+    /// use homog_core::{Homography, Point2};
+    /// let a = Homography::from_rows([[1.0, 0.0, 1.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]).unwrap();
+    /// let b = Homography::from_rows([[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 1.0]]).unwrap();
+    /// // scale by 2, then shift by 1
+    /// assert_eq!(a.compose(&b).map(Point2::new(1.0, 1.0)), Point2::new(3.0, 2.0));
+    /// ```
+    pub fn compose(&self, first: &Homography) -> Homography {
+        let m = self.m * first.m;
+        self_normalized(m, Normalization::H33).unwrap_or(Homography {
+            m,
+            normalization: Normalization::Unnormalized,
+        })
+    }
+
+    /// Forward transfer error `‖H·src − dst‖` in destination units (∞ at the vanishing line).
+    ///
+    /// ```
+    /// use homog_core::{Homography, Point2};
+    /// let e = Homography::identity().transfer_error(Point2::new(0.0, 0.0), Point2::new(3.0, 4.0));
+    /// assert_eq!(e, 5.0);
+    /// ```
+    pub fn transfer_error(&self, src: Point2, dst: Point2) -> f64 {
+        self.try_map(src).map_or(f64::INFINITY, |q| (q - dst).norm())
+    }
+}
+
+fn self_normalized(m: Matrix3<f64>, how: Normalization) -> Option<Homography> {
+    match how {
+        Normalization::UnitNorm => {
+            check_matrix(&m).ok()?;
+            Some(Homography {
+                m: unit_norm(&m),
+                normalization: Normalization::UnitNorm,
+            })
+        }
+        _ => Homography::from_matrix(m).ok(),
+    }
+}
+
+fn unit_norm(m: &Matrix3<f64>) -> Matrix3<f64> {
+    let n = m.norm();
+    // Fix the sign: h33 ≥ 0, or (when h33 ≈ 0) the largest-magnitude entry positive.
+    let pivot = if m[(2, 2)].abs() >= H33_RELATIVE_TOLERANCE * n {
+        m[(2, 2)]
+    } else {
+        m.iter().copied().fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a })
+    };
+    if pivot < 0.0 {
+        -m / n
+    } else {
+        m / n
+    }
+}
+
+/// Check finiteness and non-singularity of a candidate homography matrix.
+pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
+    if let Some(i) = m.iter().position(|v| !v.is_finite()) {
+        // nalgebra iterates column-major; report the row-major index.
+        let (r, c) = (i % 3, i / 3);
+        return Err(Error::NonFinite {
+            what: "H",
+            index: r * 3 + c,
+        });
+    }
+    let n = m.norm();
+    if !(n > 0.0) {
+        return Err(Error::degenerate("the homography matrix is zero"));
+    }
+    let det = (m / n).determinant();
+    if det.abs() < 1e-14 {
+        return Err(Error::degenerate(format!(
+            "the homography matrix is singular (det of the unit-norm matrix = {det:.3e})"
+        )));
+    }
+    Ok(())
+}
+
+/// Apply the SPEC §1 normalisation rule to a raw matrix.
+pub(crate) fn normalize_matrix(m: &Matrix3<f64>) -> Result<(Matrix3<f64>, Normalization)> {
+    check_matrix(m)?;
+    let n = m.norm();
+    let h33 = m[(2, 2)];
+    if h33.abs() >= H33_RELATIVE_TOLERANCE * n {
+        Ok((m / h33, Normalization::H33))
+    } else {
+        Ok((unit_norm(m), Normalization::UnitNorm))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tiny_h33_falls_back_to_unit_norm() {
+        let m = Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1e-12);
+        let h = Homography::from_matrix(m).unwrap();
+        assert_eq!(h.normalization(), Normalization::UnitNorm);
+        assert!((h.matrix().norm() - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn non_finite_matrix_is_rejected() {
+        let mut m = Matrix3::identity();
+        m[(1, 2)] = f64::NAN;
+        assert_eq!(
+            Homography::from_matrix(m),
+            Err(Error::NonFinite { what: "H", index: 5 })
+        );
+    }
+}

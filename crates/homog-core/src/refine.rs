@@ -1,0 +1,406 @@
+//! Levenberg–Marquardt refinement of a homography on the geometric error, with the covariance
+//! of H (SPEC §2.3).
+//!
+//! * Residuals are in **pixels** of the destination image (forward error `π(H·x_src) − x_dst`),
+//!   plus, with [`Residual::Symmetric`], the backward error `π(H⁻¹·x_dst) − x_src` in source
+//!   units. The optimisation runs on Hartley-normalised coordinates (for conditioning) but the
+//!   residuals are scaled back to pixels, so the cost is exactly the pixel cost.
+//! * An optional robust loss ([`Loss::Huber`], [`Loss::Cauchy`], scale in pixels) is applied per
+//!   correspondence by iteratively re-weighted least squares.
+//! * The parametrisation fixes the largest entry of the normalised H (8 free parameters), so it
+//!   never divides by a small `h33`.
+//! * **RMS** is the root mean square over all scalar residual components (x and y separately):
+//!   for Gaussian noise of σ px per coordinate it approaches σ.
+//! * **Covariance** is the 9×9 covariance of row-major `vec(H)` with H scaled to `h33 = 1` (its
+//!   last row and column are zero), first order: `C = σ̂² · J⁺ (JᵀJ)⁻¹ J⁺ᵀ` propagated through
+//!   the de-normalisation. [`Refinement::covariance_unit`] is the same for a noise of 1 px (use
+//!   it when σ is known, e.g. click noise, or when N = 4 leaves no degrees of freedom).
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+use crate::error::{Error, Result};
+use crate::homography::{Homography, Normalization};
+use crate::normalize::Similarity;
+use crate::types::{validate_correspondences, Point2};
+
+/// 9×9 matrix over row-major `vec(H)`.
+pub type Matrix9 = SMatrix<f64, 9, 9>;
+
+/// Which geometric error the refinement minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Residual {
+    /// `‖π(H·x_src) − x_dst‖` in destination pixels (OpenCV's reprojection error).
+    #[default]
+    Forward,
+    /// Forward plus backward `‖π(H⁻¹·x_dst) − x_src‖` (symmetric transfer error).
+    Symmetric,
+}
+
+/// Per-correspondence loss on the residual norm `r` (pixels).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Loss {
+    /// Plain least squares, `r²`.
+    #[default]
+    Squared,
+    /// Huber with the given scale in pixels.
+    Huber(f64),
+    /// Cauchy (Lorentzian) with the given scale in pixels.
+    Cauchy(f64),
+}
+
+impl Loss {
+    /// `ρ(r²)` and the IRLS weight `ρ'(r²)` (`2ρ'` for the quadratic normalised to 1).
+    fn eval(self, r2: f64) -> (f64, f64) {
+        match self {
+            Loss::Squared => (r2, 1.0),
+            Loss::Huber(k) => {
+                let r = r2.sqrt();
+                if r <= k {
+                    (r2, 1.0)
+                } else {
+                    (2.0 * k * r - k * k, k / r)
+                }
+            }
+            Loss::Cauchy(k) => {
+                let k2 = k * k;
+                (k2 * (r2 / k2).ln_1p(), 1.0 / (1.0 + r2 / k2))
+            }
+        }
+    }
+}
+
+/// Options of [`refine_homography`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefineOptions {
+    /// The error minimised. Default: [`Residual::Forward`].
+    pub residual: Residual,
+    /// The loss. Default: [`Loss::Squared`].
+    pub loss: Loss,
+    /// Maximum LM iterations. Default: `50`.
+    pub max_iterations: usize,
+    /// Relative cost decrease below which it stops. Default: `1e-12`.
+    pub tolerance: f64,
+}
+
+impl Default for RefineOptions {
+    fn default() -> Self {
+        RefineOptions {
+            residual: Residual::Forward,
+            loss: Loss::Squared,
+            max_iterations: 50,
+            tolerance: 1e-12,
+        }
+    }
+}
+
+/// The result of [`refine_homography`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refinement {
+    /// The refined homography (`h33 = 1` unless that is impossible).
+    pub h: Homography,
+    /// RMS of the residual components at the start (pixels).
+    pub initial_rms: f64,
+    /// RMS of the residual components at the end (pixels).
+    pub rms: f64,
+    /// σ̂, the residual standard deviation `sqrt(SSR / (m − 8))` (0 when `m = 8`).
+    pub sigma: f64,
+    /// Covariance of row-major vec(H) at `h33 = 1` for the estimated noise σ̂.
+    pub covariance: Matrix9,
+    /// The same covariance for a noise of 1 px per coordinate (scale by σ² for a known σ).
+    pub covariance_unit: Matrix9,
+    /// LM iterations taken.
+    pub iterations: usize,
+    /// Whether the cost converged before `max_iterations`.
+    pub converged: bool,
+}
+
+struct Problem<'a> {
+    src: Vec<Vector3<f64>>,
+    dst: Vec<Vector3<f64>>,
+    inv_s: f64,
+    inv_d: f64,
+    opts: &'a RefineOptions,
+}
+
+/// Accumulated normal equations at one H.
+struct Normal {
+    jtj: SMatrix<f64, 9, 9>,
+    jtr: SVector<f64, 9>,
+    cost: f64,
+    ssr: f64,
+    m: usize,
+}
+
+impl Problem<'_> {
+    /// Residual blocks for one correspondence: forward, then (optionally) backward.
+    fn eval(&self, h: &Matrix3<f64>, with_jac: bool) -> Option<Normal> {
+        let g = if self.opts.residual == Residual::Symmetric {
+            Some(h.try_inverse()?)
+        } else {
+            None
+        };
+        let mut n = Normal {
+            jtj: SMatrix::zeros(),
+            jtr: SVector::zeros(),
+            cost: 0.0,
+            ssr: 0.0,
+            m: 0,
+        };
+        for (p, y) in self.src.iter().zip(&self.dst) {
+            // forward
+            let q = h * p;
+            if !(q.z.abs() > 1e-300) {
+                return None;
+            }
+            let (a, b) = (q.x / q.z, q.y / q.z);
+            let r = [(a - y.x) * self.inv_d, (b - y.y) * self.inv_d];
+            let mut jac = [[0.0f64; 9]; 2];
+            if with_jac {
+                let iw = self.inv_d / q.z;
+                for k in 0..3 {
+                    jac[0][k] = p[k] * iw;
+                    jac[0][6 + k] = -a * p[k] * iw;
+                    jac[1][3 + k] = p[k] * iw;
+                    jac[1][6 + k] = -b * p[k] * iw;
+                }
+            }
+            self.accumulate(&mut n, r, &jac, with_jac);
+            if let Some(g) = &g {
+                let q2 = g * y;
+                if !(q2.z.abs() > 1e-300) {
+                    return None;
+                }
+                let (a2, b2) = (q2.x / q2.z, q2.y / q2.z);
+                let r2 = [(a2 - p.x) * self.inv_s, (b2 - p.y) * self.inv_s];
+                let mut jac2 = [[0.0f64; 9]; 2];
+                if with_jac {
+                    // dq2/dh_jk = −G[:, j]·q2_k ; Dπ = [[1/w, 0, −a/w], [0, 1/w, −b/w]]
+                    let iw = self.inv_s / q2.z;
+                    for j in 0..3 {
+                        let gc = Vector3::new(g[(0, j)], g[(1, j)], g[(2, j)]);
+                        let du = (gc.x - a2 * gc.z) * iw;
+                        let dv = (gc.y - b2 * gc.z) * iw;
+                        for k in 0..3 {
+                            jac2[0][3 * j + k] = -du * q2[k];
+                            jac2[1][3 * j + k] = -dv * q2[k];
+                        }
+                    }
+                }
+                self.accumulate(&mut n, r2, &jac2, with_jac);
+            }
+        }
+        Some(n)
+    }
+
+    #[inline]
+    fn accumulate(&self, n: &mut Normal, r: [f64; 2], jac: &[[f64; 9]; 2], with_jac: bool) {
+        let r2 = r[0] * r[0] + r[1] * r[1];
+        let (rho, w) = self.opts.loss.eval(r2);
+        n.cost += rho;
+        n.ssr += r2;
+        n.m += 2;
+        if with_jac {
+            for row in 0..2 {
+                for i in 0..9 {
+                    let ji = jac[row][i] * w;
+                    if ji == 0.0 {
+                        continue;
+                    }
+                    n.jtr[i] += ji * r[row];
+                    for j in 0..9 {
+                        n.jtj[(i, j)] += ji * jac[row][j];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Refine `initial` by Levenberg–Marquardt (see the module docs for residuals, RMS and the
+/// covariance). Needs N ≥ 4 correspondences.
+///
+/// ```
+/// use homog_core::{refine_homography, Homography, Point2, RefineOptions};
+/// let truth = Homography::from_rows([[1.0, 0.1, 5.0], [0.0, 0.9, -4.0], [1e-4, 0.0, 1.0]]).unwrap();
+/// let src: Vec<Point2> = (0..30).map(|i| Point2::new((i * 53 % 640) as f64, (i * 97 % 480) as f64)).collect();
+/// let dst: Vec<Point2> = src.iter().map(|p| truth.map(*p)).collect();
+/// let start = Homography::from_rows([[1.01, 0.1, 6.0], [0.0, 0.9, -4.5], [1e-4, 0.0, 1.0]]).unwrap();
+/// let r = refine_homography(&src, &dst, &start, &RefineOptions::default()).unwrap();
+/// assert!(r.rms < 1e-8 && r.rms < r.initial_rms);
+/// ```
+pub fn refine_homography(
+    src: &[Point2],
+    dst: &[Point2],
+    initial: &Homography,
+    opts: &RefineOptions,
+) -> Result<Refinement> {
+    validate_correspondences(src, dst, 4)?;
+    if opts.max_iterations == 0 {
+        return Err(Error::InvalidOption {
+            name: "max_iterations",
+            reason: "must be at least 1".into(),
+        });
+    }
+    match opts.loss {
+        Loss::Huber(k) | Loss::Cauchy(k) if !(k > 0.0 && k.is_finite()) => {
+            return Err(Error::InvalidOption {
+                name: "loss",
+                reason: format!("the loss scale must be positive and finite, got {k}"),
+            })
+        }
+        _ => {}
+    }
+    let ts = Similarity::hartley(src, None)
+        .ok_or_else(|| Error::degenerate("all source points coincide"))?;
+    let td = Similarity::hartley(dst, None)
+        .ok_or_else(|| Error::degenerate("all destination points coincide"))?;
+    let prob = Problem {
+        src: src.iter().map(|p| ts.apply(*p).to_homogeneous()).collect(),
+        dst: dst.iter().map(|p| td.apply(*p).to_homogeneous()).collect(),
+        inv_s: 1.0 / ts.scale,
+        inv_d: 1.0 / td.scale,
+        opts,
+    };
+    let mut hn = td.matrix() * initial.matrix() * ts.inverse_matrix();
+    // Fix the largest entry (row-major index `kf`) to 1.
+    let kf = (0..9)
+        .max_by(|&i, &j| hn[(i / 3, i % 3)].abs().total_cmp(&hn[(j / 3, j % 3)].abs()))
+        .unwrap_or(8);
+    hn /= hn[(kf / 3, kf % 3)];
+    let free: Vec<usize> = (0..9).filter(|&i| i != kf).collect();
+
+    let mut cur = prob.eval(&hn, true).ok_or_else(|| {
+        Error::degenerate("a point maps to infinity under the initial homography")
+    })?;
+    let initial_rms = (cur.ssr / cur.m as f64).sqrt();
+    let mut lambda = 1e-3;
+    let mut iterations = 0;
+    let mut converged = false;
+    while iterations < opts.max_iterations {
+        iterations += 1;
+        let a = SMatrix::<f64, 8, 8>::from_fn(|i, j| cur.jtj[(free[i], free[j])]);
+        let g = SVector::<f64, 8>::from_fn(|i, _| cur.jtr[free[i]]);
+        if g.norm() <= 1e-15 * (1.0 + cur.cost) {
+            converged = true;
+            break;
+        }
+        let mut improved = false;
+        for _ in 0..12 {
+            let mut damped = a;
+            for i in 0..8 {
+                damped[(i, i)] += lambda * a[(i, i)].max(1e-12);
+            }
+            let Some(chol) = damped.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let delta = chol.solve(&(-g));
+            let mut trial = hn;
+            for (i, &k) in free.iter().enumerate() {
+                trial[(k / 3, k % 3)] += delta[i];
+            }
+            match prob.eval(&trial, false) {
+                Some(t) if t.cost < cur.cost => {
+                    let rel = (cur.cost - t.cost) / cur.cost.max(1e-300);
+                    hn = trial;
+                    lambda = (lambda * 0.1).max(1e-12);
+                    improved = true;
+                    if rel < opts.tolerance || delta.norm() < 1e-14 {
+                        converged = true;
+                    }
+                    break;
+                }
+                _ => lambda *= 10.0,
+            }
+        }
+        cur = prob
+            .eval(&hn, true)
+            .ok_or(Error::Numerical { stage: "LM refinement" })?;
+        if !improved || converged {
+            converged = true;
+            break;
+        }
+    }
+
+    let h_orig = td.inverse_matrix() * hn * ts.matrix();
+    let h = Homography::from_matrix(h_orig)?;
+    let rms = (cur.ssr / cur.m as f64).sqrt();
+    let dof = cur.m.saturating_sub(8);
+    let sigma = if dof > 0 {
+        (cur.ssr / dof as f64).sqrt()
+    } else {
+        0.0
+    };
+
+    // Unweighted Gauss–Newton normal matrix for the covariance.
+    let plain = RefineOptions {
+        loss: Loss::Squared,
+        ..*opts
+    };
+    let plain_prob = Problem {
+        opts: &plain,
+        ..prob
+    };
+    let nrm = plain_prob
+        .eval(&hn, true)
+        .ok_or(Error::Numerical { stage: "covariance" })?;
+    let a = SMatrix::<f64, 8, 8>::from_fn(|i, j| nrm.jtj[(free[i], free[j])]);
+    let c8 = a
+        .try_inverse()
+        .ok_or_else(|| Error::degenerate("the refinement's normal matrix is singular"))?;
+    let mut cn = Matrix9::zeros();
+    for (i, &ki) in free.iter().enumerate() {
+        for (j, &kj) in free.iter().enumerate() {
+            cn[(ki, kj)] = c8[(i, j)];
+        }
+    }
+    // vec(H') = K vec(Hn), H' = Td⁻¹ Hn Ts.
+    let tdi = td.inverse_matrix();
+    let tsm = ts.matrix();
+    let k = Matrix9::from_fn(|row, col| {
+        let (a, b) = (row / 3, row % 3);
+        let (j, kk) = (col / 3, col % 3);
+        tdi[(a, j)] * tsm[(kk, b)]
+    });
+    let hv = SVector::<f64, 9>::from_fn(|i, _| h_orig[(i / 3, i % 3)]);
+    let gmat = match h.normalization() {
+        Normalization::H33 => {
+            let h33 = hv[8];
+            let hh = hv / h33;
+            let mut g = Matrix9::identity();
+            for i in 0..9 {
+                g[(i, 8)] -= hh[i];
+            }
+            g / h33
+        }
+        _ => {
+            let nn = hv.norm();
+            let u = hv / nn;
+            (Matrix9::identity() - u * u.transpose()) / nn
+        }
+    };
+    let jmap = gmat * k;
+    let covariance_unit = jmap * cn * jmap.transpose();
+    let mut covariance_unit = (covariance_unit + covariance_unit.transpose()) * 0.5;
+    if h.normalization() == Normalization::H33 {
+        for i in 0..9 {
+            covariance_unit[(8, i)] = 0.0;
+            covariance_unit[(i, 8)] = 0.0;
+        }
+    }
+    if covariance_unit.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Numerical {
+            stage: "covariance",
+        });
+    }
+    Ok(Refinement {
+        h,
+        initial_rms,
+        rms,
+        sigma,
+        covariance: covariance_unit * (sigma * sigma),
+        covariance_unit,
+        iterations,
+        converged,
+    })
+}

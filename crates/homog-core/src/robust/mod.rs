@@ -1,0 +1,42 @@
+//! The robust estimator, written once, with its strategies as separate pieces (the vocabulary
+//! of OpenCV's USAC, the economy of PoseLib).
+//!
+//! | piece | file | choices |
+//! |---|---|---|
+//! | sampler | `sampler.rs` | [`UniformSampler`] (seeded), [`ProsacSampler`] (quality-sorted) |
+//! | minimal solver + sample checks | `solvers/minimal.rs` | closed form, collinearity + orientation |
+//! | scorer | `scorer.rs` | [`RansacScorer`], [`MsacScorer`] (default), [`MagsacScorer`] |
+//! | verification | `sprt.rs`, `kernel.rs` | SPRT + exact early bail, runtime-dispatched AVX2 kernel |
+//! | local optimisation | `local_opt.rs` | iterated weighted DLT on each new best |
+//! | termination | `termination.rs` | adaptive by confidence, capped by `max_iterations` |
+//! | polish | `estimate.rs` | DLT refits until the inlier set is stable, then LM |
+//! | degeneracy | `degeneracy.rs` | off-line count, DLT conditioning, spread |
+//!
+//! **Why the split?** Each piece can be tested and benchmarked alone, a new scorer or sampler
+//! is a new type rather than a fork of the loop, and the loop (`driver.rs`) is monomorphised
+//! per combination, so the split costs nothing at run time.
+
+mod degeneracy;
+mod driver;
+mod kernel;
+mod local_opt;
+mod options;
+mod report;
+mod sampler;
+mod scorer;
+mod sprt;
+mod termination;
+
+pub(crate) use degeneracy::{all_collinear, assess};
+pub(crate) use driver::{run, LoopConfig};
+pub(crate) use kernel::SoaData;
+pub use kernel::Isa;
+pub(crate) use local_opt::{refit, LoScratch, POLISH_MAX_ROUNDS};
+pub use options::{
+    RobustMethod, RobustOptions, DEFAULT_CONFIDENCE, DEFAULT_DRAWS_PER_ITERATION,
+    DEFAULT_MAX_ITERATIONS, DEFAULT_THRESHOLD,
+};
+pub use report::{Degeneracy, RobustReport, StopReason};
+pub use sampler::{ProsacSampler, Rng, Sampler, UniformSampler, PROSAC_T_N};
+pub use scorer::{MagsacScorer, MsacScorer, RansacScorer, Scorer};
+pub use termination::required_iterations;

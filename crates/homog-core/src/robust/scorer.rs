@@ -1,0 +1,114 @@
+//! Scorers: the cost of one correspondence given its squared forward residual `r²`.
+//! Lower is better; an outlier costs the scorer's maximum. A point is an inlier when `r² < t²`.
+//!
+//! * [`RansacScorer`] — 0 for an inlier, 1 for an outlier (the classic inlier count).
+//! * [`MsacScorer`] — `min(r², t²)` (Torr & Zisserman 2000, truncated quadratic).
+//! * [`MagsacScorer`] — MSAC marginalised over the noise scale σ ∈ (0, t] (the σ-consensus
+//!   idea of Barath et al., MAGSAC/MAGSAC++, in closed form): with `ρ = r / t`,
+//!   `cost = t² · (2ρ − ρ²)` for `ρ < 1`, `t²` beyond. It needs no hard inlier/outlier
+//!   decision inside the threshold, so the polish weights points by how well they fit.
+
+/// Per-correspondence cost of a squared residual.
+pub trait Scorer: Copy + Send + Sync {
+    /// Cost of one correspondence with squared residual `r2` (NaN counts as an outlier).
+    fn cost(&self, r2: f64) -> f64;
+    /// The squared inlier threshold `t²`.
+    fn threshold_sq(&self) -> f64;
+    /// Weight of an inlier in the weighted polish (1 for hard scorers).
+    fn weight(&self, r2: f64) -> f64 {
+        if r2 < self.threshold_sq() {
+            1.0
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Classic RANSAC: count outliers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RansacScorer {
+    /// `t²`.
+    pub threshold_sq: f64,
+}
+
+impl Scorer for RansacScorer {
+    #[inline(always)]
+    fn cost(&self, r2: f64) -> f64 {
+        if r2 < self.threshold_sq {
+            0.0
+        } else {
+            1.0
+        }
+    }
+    #[inline(always)]
+    fn threshold_sq(&self) -> f64 {
+        self.threshold_sq
+    }
+}
+
+/// MSAC truncated quadratic.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MsacScorer {
+    /// `t²`.
+    pub threshold_sq: f64,
+}
+
+impl Scorer for MsacScorer {
+    #[inline(always)]
+    fn cost(&self, r2: f64) -> f64 {
+        // `min` returns t² when r2 is NaN.
+        r2.min(self.threshold_sq)
+    }
+    #[inline(always)]
+    fn threshold_sq(&self) -> f64 {
+        self.threshold_sq
+    }
+}
+
+/// σ-marginalised MSAC (MAGSAC-style), see the module docs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MagsacScorer {
+    /// `t²` (t = σ_max).
+    pub threshold_sq: f64,
+}
+
+impl Scorer for MagsacScorer {
+    #[inline(always)]
+    fn cost(&self, r2: f64) -> f64 {
+        if r2 < self.threshold_sq {
+            let rho = (r2 / self.threshold_sq).sqrt();
+            self.threshold_sq * (2.0 * rho - rho * rho)
+        } else {
+            self.threshold_sq
+        }
+    }
+    #[inline(always)]
+    fn threshold_sq(&self) -> f64 {
+        self.threshold_sq
+    }
+    fn weight(&self, r2: f64) -> f64 {
+        if r2 < self.threshold_sq {
+            let q = 1.0 - r2 / self.threshold_sq;
+            q * q
+        } else {
+            0.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn costs_are_continuous_at_the_threshold_and_nan_is_an_outlier() {
+        let t2 = 9.0;
+        let m = MsacScorer { threshold_sq: t2 };
+        let g = MagsacScorer { threshold_sq: t2 };
+        assert!((g.cost(t2 * (1.0 - 1e-12)) - t2).abs() < 1e-5);
+        assert_eq!(m.cost(f64::NAN), t2);
+        assert_eq!(g.cost(f64::NAN), t2);
+        assert_eq!(RansacScorer { threshold_sq: t2 }.cost(f64::NAN), 1.0);
+        assert!(g.cost(1.0) > m.cost(1.0)); // σ-marginalised penalises moderate residuals more
+    }
+}

@@ -1,0 +1,112 @@
+//! SPRT verification (Chum & Matas, "Optimal randomized RANSAC", PAMI 2008): score a
+//! hypothesis point by point and reject it as soon as the likelihood ratio of "bad model"
+//! (a point is an inlier with probability δ) against "good model" (probability ε) exceeds `A`.
+//! ε comes from the best model so far, δ is estimated from the rejected models, and `A` is the
+//! optimal threshold for a model that costs `t_M` point evaluations to generate.
+
+/// Cost of generating one model, in point evaluations (sampling + solve + checks).
+pub const SPRT_T_M: f64 = 200.0;
+/// Initial δ (inlier probability of a bad model).
+pub const SPRT_DELTA0: f64 = 0.01;
+
+/// SPRT state.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Sprt {
+    pub epsilon: f64,
+    pub delta: f64,
+    /// A (the decision threshold).
+    pub a: f64,
+    /// ln(δ/ε) per inlier, ln((1−δ)/(1−ε)) per outlier, ln A.
+    pub log_in: f64,
+    pub log_out: f64,
+    pub log_a: f64,
+    delta_inliers: f64,
+    delta_points: f64,
+    delta_used: f64,
+}
+
+impl Sprt {
+    pub fn new() -> Self {
+        let mut s = Sprt {
+            epsilon: 0.0,
+            delta: SPRT_DELTA0,
+            a: 1.0,
+            log_in: 0.0,
+            log_out: 0.0,
+            log_a: f64::INFINITY,
+            // a prior worth 1000 evaluated points at δ0
+            delta_inliers: SPRT_DELTA0 * 1000.0,
+            delta_points: 1000.0,
+            delta_used: SPRT_DELTA0,
+        };
+        s.recompute();
+        s
+    }
+
+    /// Whether the test is active (needs ε clearly above δ).
+    pub fn active(&self) -> bool {
+        self.log_a.is_finite()
+    }
+
+    pub fn set_epsilon(&mut self, eps: f64) {
+        self.epsilon = eps.clamp(1e-6, 1.0 - 1e-6);
+        self.recompute();
+    }
+
+    /// Record a rejected model's observed inlier fraction.
+    pub fn observe_rejected(&mut self, inliers: usize, evaluated: usize) {
+        self.delta_inliers += inliers as f64;
+        self.delta_points += evaluated as f64;
+        let d = (self.delta_inliers / self.delta_points).clamp(1e-6, 0.5);
+        if (d - self.delta_used).abs() > 0.05 * self.delta_used {
+            self.delta = d;
+            self.delta_used = d;
+            self.recompute();
+        }
+    }
+
+    fn recompute(&mut self) {
+        let (e, d) = (self.epsilon, self.delta);
+        if !(e > 1.5 * d) {
+            self.log_a = f64::INFINITY;
+            self.a = f64::INFINITY;
+            return;
+        }
+        let c = (1.0 - d) * ((1.0 - d) / (1.0 - e)).ln() + d * (d / e).ln();
+        let k = SPRT_T_M * c;
+        let mut a = k + 1.0;
+        for _ in 0..20 {
+            a = k + 1.0 + a.ln();
+        }
+        self.a = a;
+        self.log_a = a.ln();
+        self.log_in = (d / e).ln();
+        self.log_out = ((1.0 - d) / (1.0 - e)).ln();
+    }
+
+    /// The factor `(1 − 1/A)` by which SPRT lowers the chance of accepting a good sample.
+    pub fn acceptance(&self) -> f64 {
+        if self.active() {
+            1.0 - 1.0 / self.a
+        } else {
+            1.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn threshold_grows_with_separation() {
+        let mut s = Sprt::new();
+        assert!(!s.active());
+        s.set_epsilon(0.5);
+        assert!(s.active() && s.a > 1.0);
+        let a_half = s.a;
+        s.set_epsilon(0.2);
+        assert!(s.a < a_half);
+        assert!(s.log_in < 0.0 && s.log_out > 0.0);
+    }
+}
