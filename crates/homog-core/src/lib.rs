@@ -43,6 +43,8 @@ pub mod solvers;
 #[cfg(feature = "synth")]
 pub mod synth;
 mod types;
+/// Warping an image by a homography (bilinear, inverse mapping): [`warp::warp_image`].
+pub mod warp;
 
 pub use error::{Error, Result};
 pub use estimate::{estimate_homography, MIN_CONSENSUS};
