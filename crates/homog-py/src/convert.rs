@@ -1,0 +1,218 @@
+//! Python ↔ Rust conversion of points, per-point values and matrices.
+//!
+//! Inputs may be numpy arrays of any real dtype (float64 is read without a copy; float32,
+//! float16 and integers are converted to float64), in any memory order, or anything
+//! `numpy.asarray` accepts (nested lists, tuples, pandas frames). Errors name the argument and
+//! are raised before homog-core is called:
+//! * `TypeError` for a dtype that is not real numbers (complex, object, strings, bool);
+//! * `ValueError` for a wrong shape, or for input numpy cannot make an array of.
+//!
+//! Lengths and finiteness are checked by homog-core, so those errors are always the
+//! `LengthMismatchError` / `NonFiniteError` / `TooFewPointsError` subclasses.
+
+use homog_core::Point2;
+use numpy::ndarray::{Array1, Array2, ArrayView2, Axis, Ix2};
+use numpy::prelude::*;
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyUntypedArray};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+
+static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+
+/// `(5, 3)`, `(5,)`, `()` — a shape as Python prints it.
+fn shape_str(shape: &[usize]) -> String {
+    if let [n] = shape {
+        return format!("({n},)");
+    }
+    let parts: Vec<String> = shape.iter().map(ToString::to_string).collect();
+    format!("({})", parts.join(", "))
+}
+
+/// `obj` as a float64 ndarray (no copy when it already is one).
+fn real_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let py = obj.py();
+    let arr: Bound<'py, PyUntypedArray> = if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        a.clone()
+    } else {
+        let asarray = ASARRAY.import(py, "numpy", "asarray")?;
+        let converted = asarray.call1((obj,)).map_err(|e| {
+            if e.is_instance_of::<PyValueError>(py) || e.is_instance_of::<PyTypeError>(py) {
+                PyValueError::new_err(format!(
+                    "{name} could not be converted to an array: {}",
+                    e.value(py)
+                ))
+            } else {
+                e
+            }
+        })?;
+        converted.cast_into::<PyUntypedArray>()?
+    };
+    if let Ok(a) = arr.cast::<PyArrayDyn<f64>>() {
+        return Ok(a.clone());
+    }
+    let dtype = arr.dtype();
+    if !matches!(dtype.kind(), b'f' | b'i' | b'u') {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must hold real numbers (float64, float32 or integers), got dtype {dtype}"
+        )));
+    }
+    Ok(arr
+        .call_method1("astype", ("float64",))?
+        .cast_into::<PyArrayDyn<f64>>()?)
+}
+
+/// Read `obj` as a 2-D float64 array, letting `view` pick the `(rows, cols)` layout it accepts.
+fn with_view2<T>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    expected: &str,
+    accept: impl Fn(&[usize]) -> Option<Option<usize>>,
+    read: impl FnOnce(ArrayView2<'_, f64>) -> T,
+) -> PyResult<T> {
+    let arr = real_array(obj, name)?;
+    let ro = arr
+        .try_readonly()
+        .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+    let view = ro.as_array();
+    let shape_err = || {
+        PyValueError::new_err(format!(
+            "{name} must have shape {expected}, got {}",
+            shape_str(view.shape())
+        ))
+    };
+    // `accept` returns Some(None) for a 2-D shape and Some(Some(axis)) for a 3-D shape whose
+    // length-1 `axis` is dropped.
+    let view2 = match accept(view.shape()).ok_or_else(shape_err)? {
+        None => view.view().into_dimensionality::<Ix2>(),
+        Some(axis) => view.index_axis(Axis(axis), 0).into_dimensionality::<Ix2>(),
+    }
+    .map_err(|_| shape_err())?;
+    Ok(read(view2))
+}
+
+/// An `(N, 2)` or `(N, 1, 2)` point array (OpenCV's layout) as points.
+pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Point2>> {
+    with_view2(
+        obj,
+        name,
+        "(N, 2) or (N, 1, 2)",
+        |s| match s {
+            [_, 2] => Some(None),
+            [_, 1, 2] => Some(Some(1)),
+            _ => None,
+        },
+        |v| {
+            v.rows()
+                .into_iter()
+                .map(|r| Point2::new(r[0], r[1]))
+                .collect()
+        },
+    )
+}
+
+/// A `(rows, cols)` matrix, row-major.
+pub fn matrix(obj: &Bound<'_, PyAny>, name: &str, rows: usize, cols: usize) -> PyResult<Vec<f64>> {
+    with_view2(
+        obj,
+        name,
+        &format!("({rows}, {cols})"),
+        |s| (s == [rows, cols]).then_some(None),
+        |v| v.iter().copied().collect(),
+    )
+}
+
+/// A 3×3 matrix as rows.
+pub fn matrix3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[[f64; 3]; 3]> {
+    let m = matrix(obj, name, 3, 3)?;
+    Ok(std::array::from_fn(|r| {
+        std::array::from_fn(|c| m[3 * r + c])
+    }))
+}
+
+/// A 1-D array of per-point values (weights, quality).
+pub fn values(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let arr = real_array(obj, name)?;
+    let ro = arr
+        .try_readonly()
+        .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+    let view = ro.as_array();
+    if view.ndim() != 1 {
+        return Err(PyValueError::new_err(format!(
+            "{name} must have shape (N,), got {}",
+            shape_str(view.shape())
+        )));
+    }
+    Ok(view.iter().copied().collect())
+}
+
+/// An optional per-point array (`None` stays `None`).
+pub fn optional_values(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<Vec<f64>>> {
+    obj.filter(|o| !o.is_none())
+        .map(|o| values(o, name))
+        .transpose()
+}
+
+/// A row-major `rows × cols` buffer as a new 2-D float64 array.
+pub fn array2<'py>(
+    py: Python<'py>,
+    data: &[f64],
+    rows: usize,
+    cols: usize,
+) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_owned_array(
+        py,
+        Array2::from_shape_fn((rows, cols), |(r, c)| data[r * cols + c]),
+    )
+}
+
+/// A 3×3 matrix (rows) as a new `(3, 3)` float64 array.
+pub fn mat3<'py>(py: Python<'py>, rows: &[[f64; 3]; 3]) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_owned_array(py, Array2::from_shape_fn((3, 3), |(r, c)| rows[r][c]))
+}
+
+/// Points as a new `(N, 2)` float64 array.
+pub fn points_array<'py>(py: Python<'py>, pts: &[Point2]) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_owned_array(
+        py,
+        Array2::from_shape_fn(
+            (pts.len(), 2),
+            |(i, c)| if c == 0 { pts[i].x } else { pts[i].y },
+        ),
+    )
+}
+
+/// A slice as a new 1-D array.
+pub fn array1<'py, T: numpy::Element + Copy>(py: Python<'py>, v: &[T]) -> Bound<'py, PyArray1<T>> {
+    PyArray1::from_owned_array(py, Array1::from_vec(v.to_vec()))
+}
+
+/// A float with about 6 significant digits, for reprs.
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor();
+    if !(-4.0..6.0).contains(&mag) {
+        return format!("{v:.5e}");
+    }
+    let decimals = (5.0 - mag).max(0.0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
+}
+
+/// A 3×3 matrix for reprs: `[[1, 0.5, 3], …]`.
+pub fn rows_repr(rows: &[[f64; 3]; 3]) -> String {
+    let r: Vec<String> = rows
+        .iter()
+        .map(|row| {
+            let v: Vec<String> = row.iter().map(|v| short(*v)).collect();
+            format!("[{}]", v.join(", "))
+        })
+        .collect();
+    format!("[{}]", r.join(", "))
+}

@@ -1,0 +1,111 @@
+//! The exception hierarchy of `homog` and the one mapping from [`homog_core::Error`].
+//!
+//! ```text
+//! ValueError
+//! └── HomogError                 anything homog-core reports (unknown variants land here)
+//!     ├── DegenerateError        the data do not determine a homography
+//!     ├── NoConsensusError       no model has enough support
+//!     ├── TooFewPointsError      fewer correspondences than the method needs
+//!     ├── LengthMismatchError    src / dst / weights / quality lengths differ
+//!     ├── NonFiniteError         NaN or infinity in an input
+//!     ├── AtInfinityError        a point maps to the line at infinity
+//!     ├── InvalidOptionError     an option is out of range or unknown
+//!     └── NumericalError         a numerical stage failed
+//! ```
+//!
+//! Shape and dtype problems are caught in `convert.rs` before homog-core is called and raise
+//! plain `ValueError` / `TypeError`.
+
+use homog_core::Error;
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+create_exception!(
+    homog,
+    HomogError,
+    PyValueError,
+    "Base class of every error homog reports (a ValueError)."
+);
+create_exception!(
+    homog,
+    DegenerateError,
+    HomogError,
+    "The data do not determine a homography (collinear, coincident or folded points)."
+);
+create_exception!(
+    homog,
+    NoConsensusError,
+    HomogError,
+    "The data are well posed but no model has enough inliers."
+);
+create_exception!(
+    homog,
+    TooFewPointsError,
+    HomogError,
+    "Fewer correspondences than the method needs."
+);
+create_exception!(
+    homog,
+    LengthMismatchError,
+    HomogError,
+    "Inputs that must have one entry per correspondence have different lengths."
+);
+create_exception!(
+    homog,
+    NonFiniteError,
+    HomogError,
+    "An input holds NaN or infinity; the message names the input and the index."
+);
+create_exception!(
+    homog,
+    AtInfinityError,
+    HomogError,
+    "A point maps to the line at infinity; the message names the point index."
+);
+create_exception!(
+    homog,
+    InvalidOptionError,
+    HomogError,
+    "An option is out of its valid range or not a known name."
+);
+create_exception!(
+    homog,
+    NumericalError,
+    HomogError,
+    "A numerical stage failed unexpectedly."
+);
+
+/// Map a homog-core error to its Python exception.
+// By value so that it reads `.map_err(to_py_err)`.
+#[allow(clippy::needless_pass_by_value)]
+pub fn to_py_err(e: Error) -> PyErr {
+    let message = e.to_string();
+    match e {
+        Error::Degenerate { .. } => DegenerateError::new_err(message),
+        Error::NoConsensus { .. } => NoConsensusError::new_err(message),
+        Error::TooFewPoints { .. } => TooFewPointsError::new_err(message),
+        Error::LengthMismatch { .. } => LengthMismatchError::new_err(message),
+        Error::NonFinite { .. } => NonFiniteError::new_err(message),
+        Error::AtInfinity { .. } => AtInfinityError::new_err(message),
+        Error::InvalidOption { .. } => InvalidOptionError::new_err(message),
+        Error::Numerical { .. } => NumericalError::new_err(message),
+        // `Error` is #[non_exhaustive]: a variant added later is still a HomogError.
+        _ => HomogError::new_err(message),
+    }
+}
+
+/// Add the exception classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("HomogError", py.get_type::<HomogError>())?;
+    m.add("DegenerateError", py.get_type::<DegenerateError>())?;
+    m.add("NoConsensusError", py.get_type::<NoConsensusError>())?;
+    m.add("TooFewPointsError", py.get_type::<TooFewPointsError>())?;
+    m.add("LengthMismatchError", py.get_type::<LengthMismatchError>())?;
+    m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
+    m.add("AtInfinityError", py.get_type::<AtInfinityError>())?;
+    m.add("InvalidOptionError", py.get_type::<InvalidOptionError>())?;
+    m.add("NumericalError", py.get_type::<NumericalError>())?;
+    Ok(())
+}

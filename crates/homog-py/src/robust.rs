@@ -1,0 +1,409 @@
+//! Robust estimation: `estimate_homography`, `find_homography` (OpenCV-shaped) and
+//! `estimate_homography_batch` (rayon, GIL released).
+//!
+//! The keyword names are exactly `RobustOptions::FIELD_NAMES` and the defaults come from
+//! `RobustOptions::default()`; the `text_signature`s repeat them for `help()` and
+//! `inspect.signature`, and `tests/python/test_parity.py` checks that they agree.
+
+use homog_core::{Point2, RobustMethod, RobustOptions, RobustReport};
+use numpy::ndarray::Array2;
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
+
+use crate::convert;
+use crate::errors::to_py_err;
+use crate::result::RobustResult;
+
+/// The core's defaults, the one source of the keyword defaults below.
+fn defaults() -> RobustOptions<'static> {
+    RobustOptions::default()
+}
+
+/// Options shared by every problem of a call (everything but `quality`), validated.
+#[allow(clippy::too_many_arguments)]
+fn base_options(
+    method: &str,
+    threshold: f64,
+    confidence: f64,
+    max_iterations: usize,
+    min_iterations: usize,
+    max_sample_draws: usize,
+    seed: u64,
+    refine: bool,
+) -> PyResult<RobustOptions<'static>> {
+    let opts = RobustOptions {
+        method: method.parse::<RobustMethod>().map_err(to_py_err)?,
+        threshold,
+        confidence,
+        max_iterations,
+        min_iterations,
+        max_sample_draws,
+        seed,
+        quality: None,
+        refine,
+    };
+    opts.validate().map_err(to_py_err)?;
+    Ok(opts)
+}
+
+/// One correspondence problem, converted and owned (so the GIL can be released).
+struct Problem {
+    src: Vec<Point2>,
+    dst: Vec<Point2>,
+    quality: Option<Vec<f64>>,
+}
+
+impl Problem {
+    fn new(
+        src: &Bound<'_, PyAny>,
+        dst: &Bound<'_, PyAny>,
+        quality: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        Ok(Problem {
+            src: convert::points(src, "src")?,
+            dst: convert::points(dst, "dst")?,
+            quality: convert::optional_values(quality, "quality")?,
+        })
+    }
+
+    fn solve(&self, base: &RobustOptions<'static>) -> homog_core::Result<RobustReport> {
+        let opts = RobustOptions {
+            quality: self.quality.as_deref(),
+            ..*base
+        };
+        homog_core::estimate_homography(&self.src, &self.dst, &opts)
+    }
+}
+
+/// Robustly estimate H with ``x_dst ~ H · x_src`` from correspondences with outliers.
+///
+/// Validate → Hartley-normalise → robust loop (sampler, scorer, SPRT, local optimisation,
+/// adaptive termination) → DLT polish → LM refinement → degeneracy check. The GIL is released
+/// while it runs. The same ``seed`` gives the same result, bit for bit.
+///
+/// Arguments:
+///     src: (N, 2) or (N, 1, 2) source points (float64, float32, integers, nested lists).
+///     dst: (N, 2) or (N, 1, 2) destination points.
+///     method: ``"lo-ransac"`` (default: MSAC cost + local optimisation), ``"ransac"``
+///         (inlier count), ``"msac"`` (truncated quadratic) or ``"magsac"`` (σ-consensus,
+///         ``threshold`` is σ_max).
+///     threshold: inlier threshold on the forward transfer error ``‖π(H·x_src) − x_dst‖``,
+///         pixels of the destination image (OpenCV's ``ransacReprojThreshold``). Default 3.
+///     confidence: confidence of the adaptive termination, in (0, 1). Default 0.999.
+///     max_iterations: cap on scored hypotheses. Default 10000.
+///     min_iterations: hypotheses scored before the termination may stop. Default 0.
+///     max_sample_draws: cap on minimal-sample draws, rejected ones included; 0 means
+///         100 × max_iterations. Default 0.
+///     seed: seed of the sampler. Default 0.
+///     quality: optional (N,) per-match quality, higher is better (e.g. ``-ratio``); when
+///         given, PROSAC draws from the best matches first.
+///     refine: finish with Levenberg–Marquardt on the inliers. Default True.
+///
+/// Returns:
+///     A :class:`RobustResult` (``.H``, ``.inliers``, ``.num_inliers``, ``.rms``, …).
+///
+/// Raises:
+///     DegenerateError: the data (or the consensus set) do not determine a homography.
+///     NoConsensusError: no model has enough inliers.
+///     TooFewPointsError, LengthMismatchError, NonFiniteError, InvalidOptionError: bad input.
+///     ValueError / TypeError: wrong shape / dtype (before any work starts).
+///
+/// Example:
+///     >>> import numpy as np, homog
+///     >>> rng = np.random.default_rng(0)
+///     >>> src = rng.uniform(0, 640, (100, 2))
+///     >>> H_true = np.array([[1.0, 0.05, 10], [-0.03, 0.9, 5], [1e-4, 5e-5, 1]])
+///     >>> dst = homog.project(H_true, src)
+///     >>> dst[::4] = rng.uniform(0, 640, (25, 2))     # 25 % outliers
+///     >>> r = homog.estimate_homography(src, dst, threshold=2.0, seed=1)
+///     >>> r.num_inliers, r.stop_reason
+///     (75, 'converged')
+///     >>> bool(np.allclose(r.H, H_true))
+///     True
+#[pyfunction]
+#[pyo3(
+    signature = (
+        src, dst, *,
+        method = defaults().method.as_str().to_owned(),
+        threshold = defaults().threshold,
+        confidence = defaults().confidence,
+        max_iterations = defaults().max_iterations,
+        min_iterations = defaults().min_iterations,
+        max_sample_draws = defaults().max_sample_draws,
+        seed = defaults().seed,
+        quality = None,
+        refine = defaults().refine,
+    ),
+    text_signature = "(src, dst, *, method='lo-ransac', threshold=3.0, confidence=0.999, \
+                      max_iterations=10000, min_iterations=0, max_sample_draws=0, seed=0, \
+                      quality=None, refine=True)"
+)]
+#[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
+pub fn estimate_homography(
+    py: Python<'_>,
+    src: &Bound<'_, PyAny>,
+    dst: &Bound<'_, PyAny>,
+    method: String,
+    threshold: f64,
+    confidence: f64,
+    max_iterations: usize,
+    min_iterations: usize,
+    max_sample_draws: usize,
+    seed: u64,
+    quality: Option<&Bound<'_, PyAny>>,
+    refine: bool,
+) -> PyResult<RobustResult> {
+    let problem = Problem::new(src, dst, quality)?;
+    let base = base_options(
+        &method,
+        threshold,
+        confidence,
+        max_iterations,
+        min_iterations,
+        max_sample_draws,
+        seed,
+        refine,
+    )?;
+    let report = py.detach(|| problem.solve(&base)).map_err(to_py_err)?;
+    Ok(report.into())
+}
+
+/// ``estimate_homography`` shaped like OpenCV's ``cv2.findHomography``.
+///
+/// Returns ``(H, mask)`` with H a (3, 3) float64 array and mask a (N, 1) uint8 array (1 for
+/// inliers), or ``(None, None)`` when no model is found (DegenerateError / NoConsensusError),
+/// as OpenCV does. Bad input still raises. ``threshold`` is OpenCV's
+/// ``ransacReprojThreshold`` (pixels, forward error); the other keywords are those of
+/// :func:`estimate_homography`.
+///
+/// Example:
+///     >>> import numpy as np, homog
+///     >>> src = np.array([[0, 0], [100, 0], [100, 100], [0, 100], [50, 50], [20, 80]], float)
+///     >>> H, mask = homog.find_homography(src, 2 * src + 1, "ransac", 3.0)
+///     >>> H.round(9).tolist(), mask.dtype, mask.shape
+///     ([[2.0, 0.0, 1.0], [0.0, 2.0, 1.0], [0.0, 0.0, 1.0]], dtype('uint8'), (6, 1))
+///     >>> homog.find_homography(src, np.zeros((6, 2)))      # no model: like OpenCV
+///     (None, None)
+#[pyfunction]
+#[pyo3(
+    signature = (
+        src, dst,
+        method = defaults().method.as_str().to_owned(),
+        threshold = defaults().threshold,
+        *,
+        confidence = defaults().confidence,
+        max_iterations = defaults().max_iterations,
+        min_iterations = defaults().min_iterations,
+        max_sample_draws = defaults().max_sample_draws,
+        seed = defaults().seed,
+        quality = None,
+        refine = defaults().refine,
+    ),
+    text_signature = "(src, dst, method='lo-ransac', threshold=3.0, *, confidence=0.999, \
+                      max_iterations=10000, min_iterations=0, max_sample_draws=0, seed=0, \
+                      quality=None, refine=True)"
+)]
+#[allow(
+    clippy::too_many_arguments,
+    clippy::needless_pass_by_value,
+    clippy::type_complexity
+)]
+pub fn find_homography<'py>(
+    py: Python<'py>,
+    src: &Bound<'py, PyAny>,
+    dst: &Bound<'py, PyAny>,
+    method: String,
+    threshold: f64,
+    confidence: f64,
+    max_iterations: usize,
+    min_iterations: usize,
+    max_sample_draws: usize,
+    seed: u64,
+    quality: Option<&Bound<'py, PyAny>>,
+    refine: bool,
+) -> PyResult<(
+    Option<Bound<'py, PyArray2<f64>>>,
+    Option<Bound<'py, PyArray2<u8>>>,
+)> {
+    let problem = Problem::new(src, dst, quality)?;
+    let base = base_options(
+        &method,
+        threshold,
+        confidence,
+        max_iterations,
+        min_iterations,
+        max_sample_draws,
+        seed,
+        refine,
+    )?;
+    match py.detach(|| problem.solve(&base)) {
+        Ok(report) => {
+            let mask = Array2::from_shape_fn((report.inliers.len(), 1), |(i, _)| {
+                u8::from(report.inliers[i])
+            });
+            Ok((
+                Some(convert::mat3(py, &report.h.to_rows())),
+                Some(PyArray2::from_owned_array(py, mask)),
+            ))
+        }
+        Err(e) if e.is_no_model() => Ok((None, None)),
+        Err(e) => Err(to_py_err(e)),
+    }
+}
+
+/// `err` again, with `pairs[i]: ` in front of its message and `pair_index = i` set.
+fn in_pair(py: Python<'_>, err: &PyErr, index: usize) -> PyErr {
+    let rebuilt = err
+        .get_type(py)
+        .call1((format!("pairs[{index}]: {}", err.value(py)),))
+        .and_then(|e| {
+            e.setattr("pair_index", index)?;
+            Ok(PyErr::from_value(e))
+        });
+    match rebuilt {
+        Ok(e) => {
+            e.set_cause(py, Some(err.clone_ref(py)));
+            e
+        }
+        Err(_) => err.clone_ref(py),
+    }
+}
+
+/// One item of `pairs`: `(src, dst)` or `(src, dst, quality)`.
+fn pair_item(item: &Bound<'_, PyAny>) -> PyResult<Problem> {
+    let n = item.len().ok();
+    if !matches!(n, Some(2 | 3)) || item.is_instance_of::<pyo3::types::PyString>() {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "each item must be a (src, dst) or (src, dst, quality) tuple, got {}",
+            item.get_type().name()?
+        )));
+    }
+    let quality = if n == Some(3) {
+        Some(item.get_item(2)?)
+    } else {
+        None
+    };
+    Problem::new(&item.get_item(0)?, &item.get_item(1)?, quality.as_ref())
+}
+
+/// Solve many problems in parallel (rayon, GIL released), with the same options for each.
+///
+/// Every problem gets the same options, seed included, so result ``i`` is bit-identical to
+/// ``estimate_homography(src_i, dst_i, **options)``; the thread count does not change any
+/// result. Per-match quality goes in the items, as ``(src, dst, quality)``.
+///
+/// Arguments:
+///     pairs: a sequence (any iterable) of ``(src, dst)`` or ``(src, dst, quality)``.
+///     method, threshold, confidence, max_iterations, min_iterations, max_sample_draws,
+///     seed, refine: as in :func:`estimate_homography`.
+///
+/// Returns:
+///     ``list[RobustResult]``, in the order of ``pairs``.
+///
+/// Raises:
+///     The error of the first failing pair (lowest index), of the same class as
+///     ``estimate_homography`` would raise (e.g. NoConsensusError, ValueError for a bad
+///     shape), its message starting ``pairs[i]: `` and its ``pair_index`` attribute set to
+///     ``i``. Input is checked for every pair before any problem is solved.
+///
+/// Example:
+///     >>> import numpy as np, homog
+///     >>> src = np.array([[0, 0], [100, 0], [100, 100], [0, 100], [50, 50], [20, 80]], float)
+///     >>> rs = homog.estimate_homography_batch([(src, src + 5), (src, 2 * src)], seed=3)
+///     >>> [r.num_inliers for r in rs]
+///     [6, 6]
+///     >>> rs[1] == homog.estimate_homography(src, 2 * src, seed=3)
+///     True
+#[pyfunction]
+#[pyo3(
+    signature = (
+        pairs, *,
+        method = defaults().method.as_str().to_owned(),
+        threshold = defaults().threshold,
+        confidence = defaults().confidence,
+        max_iterations = defaults().max_iterations,
+        min_iterations = defaults().min_iterations,
+        max_sample_draws = defaults().max_sample_draws,
+        seed = defaults().seed,
+        refine = defaults().refine,
+    ),
+    text_signature = "(pairs, *, method='lo-ransac', threshold=3.0, confidence=0.999, \
+                      max_iterations=10000, min_iterations=0, max_sample_draws=0, seed=0, \
+                      refine=True)"
+)]
+#[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
+pub fn estimate_homography_batch(
+    py: Python<'_>,
+    pairs: &Bound<'_, PyAny>,
+    method: String,
+    threshold: f64,
+    confidence: f64,
+    max_iterations: usize,
+    min_iterations: usize,
+    max_sample_draws: usize,
+    seed: u64,
+    refine: bool,
+) -> PyResult<Vec<RobustResult>> {
+    let base = base_options(
+        &method,
+        threshold,
+        confidence,
+        max_iterations,
+        min_iterations,
+        max_sample_draws,
+        seed,
+        refine,
+    )?;
+    let mut problems = Vec::new();
+    for (i, item) in pairs.try_iter()?.enumerate() {
+        problems.push(
+            item.and_then(|it| pair_item(&it))
+                .map_err(|e| in_pair(py, &e, i))?,
+        );
+    }
+    let reports: Vec<homog_core::Result<RobustReport>> =
+        py.detach(|| problems.par_iter().map(|p| p.solve(&base)).collect());
+    reports
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            r.map(RobustResult::from)
+                .map_err(|e| in_pair(py, &to_py_err(e), i))
+        })
+        .collect()
+}
+
+/// `RobustOptions::default()` as a dict keyed by `RobustOptions::FIELD_NAMES` (for tests).
+#[pyfunction]
+fn _robust_option_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = defaults();
+    let out = PyDict::new(py);
+    for name in RobustOptions::FIELD_NAMES {
+        match name {
+            "method" => out.set_item(name, d.method.as_str())?,
+            "threshold" => out.set_item(name, d.threshold)?,
+            "confidence" => out.set_item(name, d.confidence)?,
+            "max_iterations" => out.set_item(name, d.max_iterations)?,
+            "min_iterations" => out.set_item(name, d.min_iterations)?,
+            "max_sample_draws" => out.set_item(name, d.max_sample_draws)?,
+            "seed" => out.set_item(name, d.seed)?,
+            "quality" => out.set_item(name, py.None())?,
+            "refine" => out.set_item(name, d.refine)?,
+            // a field added to the core but not here: the parity test then fails on it
+            other => out.set_item(other, py.Ellipsis())?,
+        }
+    }
+    Ok(out)
+}
+
+/// Add the functions to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(estimate_homography, m)?)?;
+    m.add_function(wrap_pyfunction!(find_homography, m)?)?;
+    m.add_function(wrap_pyfunction!(estimate_homography_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(_robust_option_defaults, m)?)?;
+    m.add("_ROBUST_FIELD_NAMES", RobustOptions::FIELD_NAMES.to_vec())?;
+    Ok(())
+}

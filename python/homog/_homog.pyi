@@ -1,0 +1,256 @@
+"""Type stubs of homog's native module (hand-written; checked by ``mypy.stubtest``).
+
+Convention everywhere: ``x_dst ~ H · x_src``, H a row-major (3, 3) float64 array with
+``H[2, 2] == 1`` (unit Frobenius norm when h33 is ~0), points (N, 2) in pixels.
+"""
+
+from collections.abc import Iterable, Sequence
+from typing import Literal, final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__version__: str
+
+_Method = Literal["ransac", "msac", "magsac", "lo-ransac"]
+"""The robust methods (kebab-case, as the CLI spells them)."""
+_StopReason = Literal["converged", "max_iterations", "max_sample_draws"]
+_NormalizationName = Literal["h33", "unit", "none"]
+
+_Pair = (
+    tuple[ArrayLike, ArrayLike] | tuple[ArrayLike, ArrayLike, ArrayLike | None] | Sequence[ArrayLike]
+)
+"""An item of ``estimate_homography_batch``: ``(src, dst)`` or ``(src, dst, quality)``."""
+
+class HomogError(ValueError):
+    """Base class of every error homog reports (a ValueError)."""
+
+class DegenerateError(HomogError):
+    """The data do not determine a homography (collinear, coincident or folded points)."""
+
+class NoConsensusError(HomogError):
+    """The data are well posed but no model has enough inliers."""
+
+class TooFewPointsError(HomogError):
+    """Fewer correspondences than the method needs."""
+
+class LengthMismatchError(HomogError):
+    """Inputs that must have one entry per correspondence have different lengths."""
+
+class NonFiniteError(HomogError):
+    """An input holds NaN or infinity; the message names the input and the index."""
+
+class AtInfinityError(HomogError):
+    """A point maps to the line at infinity; the message names the point index."""
+
+class InvalidOptionError(HomogError):
+    """An option is out of its valid range or not a known name."""
+
+class NumericalError(HomogError):
+    """A numerical stage failed unexpectedly."""
+
+@final
+class Degeneracy:
+    """Degeneracy diagnostics of the final consensus set."""
+
+    def __new__(
+        cls, off_line_inliers: int, conditioning: float, singular_gap: float, spread: float
+    ) -> Degeneracy: ...
+    @property
+    def off_line_inliers(self) -> int:
+        """Inliers farther than 3 × threshold from the inliers' dominant line."""
+    @property
+    def conditioning(self) -> float:
+        """σ8 / σ1 of the inliers' normalised DLT design matrix."""
+    @property
+    def singular_gap(self) -> float:
+        """σ8 / σ9 (inf on exact data)."""
+    @property
+    def spread(self) -> float:
+        """RMS distance of the destination inliers from their centroid, pixels."""
+    def __reduce__(self) -> tuple[type[Degeneracy], tuple[int, float, float, float]]: ...
+
+@final
+class RobustResult:
+    """The outcome of :func:`estimate_homography` (immutable; compares by value; pickles)."""
+
+    def __new__(
+        cls,
+        H: ArrayLike,
+        inliers: Sequence[bool] | NDArray[np.bool_],
+        iterations: int,
+        sample_draws: int,
+        score: float,
+        lo_runs: int,
+        rms: float,
+        stop_reason: _StopReason,
+        degeneracy: Degeneracy,
+        normalization: _NormalizationName,
+    ) -> RobustResult: ...
+    @property
+    def H(self) -> NDArray[np.float64]:
+        """(3, 3) homography, ``x_dst ~ H · x_src`` (a new array on each access)."""
+    @property
+    def inliers(self) -> NDArray[np.bool_]:
+        """(N,) bool inlier mask, in input order."""
+    @property
+    def num_inliers(self) -> int:
+        """Number of inliers."""
+    @property
+    def iterations(self) -> int:
+        """Hypotheses scored (rejected samples excluded)."""
+    @property
+    def sample_draws(self) -> int:
+        """Minimal samples drawn, rejected ones included."""
+    @property
+    def score(self) -> float:
+        """The final model's cost under the method's scorer (lower is better)."""
+    @property
+    def lo_runs(self) -> int:
+        """Local-optimisation runs."""
+    @property
+    def rms(self) -> float:
+        """RMS of the inliers' forward residual components, pixels."""
+    @property
+    def stop_reason(self) -> _StopReason:
+        """Why the loop stopped."""
+    @property
+    def degeneracy(self) -> Degeneracy:
+        """Degeneracy diagnostics of the consensus set."""
+    @property
+    def normalization(self) -> _NormalizationName:
+        """How H's scale was fixed."""
+    def __reduce__(self) -> tuple[type[RobustResult], tuple[object, ...]]: ...
+
+@final
+class RefineResult:
+    """The outcome of :func:`refine_homography` (immutable; compares by value; pickles)."""
+
+    def __new__(
+        cls,
+        H: ArrayLike,
+        rms: float,
+        initial_rms: float,
+        sigma: float,
+        covariance: ArrayLike,
+        covariance_unit: ArrayLike,
+        iterations: int,
+        converged: bool,
+        normalization: _NormalizationName,
+    ) -> RefineResult: ...
+    @property
+    def H(self) -> NDArray[np.float64]:
+        """(3, 3) refined homography."""
+    @property
+    def rms(self) -> float:
+        """RMS of the residual components at the end, pixels."""
+    @property
+    def initial_rms(self) -> float:
+        """RMS of the residual components at the start, pixels."""
+    @property
+    def sigma(self) -> float:
+        """Residual standard deviation ``sqrt(SSR / (m - 8))``."""
+    @property
+    def covariance(self) -> NDArray[np.float64]:
+        """(9, 9) covariance of row-major vec(H) for the estimated noise."""
+    @property
+    def covariance_unit(self) -> NDArray[np.float64]:
+        """(9, 9) covariance of row-major vec(H) for a noise of 1 px."""
+    @property
+    def iterations(self) -> int:
+        """LM iterations taken."""
+    @property
+    def converged(self) -> bool:
+        """Whether the cost converged before max_iterations."""
+    @property
+    def normalization(self) -> _NormalizationName:
+        """How H's scale was fixed."""
+    def __reduce__(self) -> tuple[type[RefineResult], tuple[object, ...]]: ...
+
+def homography_4pt(src: ArrayLike, dst: ArrayLike) -> NDArray[np.float64]:
+    """H from exactly four correspondences (closed form); (3, 3), h33 = 1."""
+
+def homography_gauss_jordan(
+    src: ArrayLike, dst: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The seed's 12-unknown system: ``(H at the seed's scale, scales s1..s3)``."""
+
+def homography_dlt(
+    src: ArrayLike, dst: ArrayLike, weights: ArrayLike | None = None
+) -> NDArray[np.float64]:
+    """Hartley-normalised (optionally weighted) DLT for N ≥ 4; (3, 3), h33 = 1."""
+
+def refine_homography(
+    src: ArrayLike,
+    dst: ArrayLike,
+    H: ArrayLike,
+    *,
+    residual: Literal["forward", "symmetric"] = "forward",
+    loss: Literal["squared", "huber", "cauchy"] = "squared",
+    loss_scale: float | None = None,
+    max_iterations: int = 50,
+    tolerance: float = 1e-12,
+) -> RefineResult:
+    """Levenberg–Marquardt refinement of H on the geometric error, with its covariance."""
+
+def project(H: ArrayLike, pts: ArrayLike) -> NDArray[np.float64]:
+    """Map (N, 2) points through H; raises AtInfinityError naming a point at infinity."""
+
+def invert(H: ArrayLike) -> NDArray[np.float64]:
+    """The inverse homography, h33 = 1."""
+
+def compose(A: ArrayLike, B: ArrayLike) -> NDArray[np.float64]:
+    """``A ∘ B`` (B first, then A): the matrix ``A @ B``, h33 = 1."""
+
+def normalize(H: ArrayLike, how: Literal["h33", "unit"] = "h33") -> NDArray[np.float64]:
+    """Rescale H: h33 = 1 (unit-norm fallback) or unit Frobenius norm."""
+
+def estimate_homography(
+    src: ArrayLike,
+    dst: ArrayLike,
+    *,
+    method: _Method = "lo-ransac",
+    threshold: float = 3.0,
+    confidence: float = 0.999,
+    max_iterations: int = 10000,
+    min_iterations: int = 0,
+    max_sample_draws: int = 0,
+    seed: int = 0,
+    quality: ArrayLike | None = None,
+    refine: bool = True,
+) -> RobustResult:
+    """Robustly estimate H from correspondences with outliers (GIL released)."""
+
+def find_homography(
+    src: ArrayLike,
+    dst: ArrayLike,
+    method: _Method = "lo-ransac",
+    threshold: float = 3.0,
+    *,
+    confidence: float = 0.999,
+    max_iterations: int = 10000,
+    min_iterations: int = 0,
+    max_sample_draws: int = 0,
+    seed: int = 0,
+    quality: ArrayLike | None = None,
+    refine: bool = True,
+) -> tuple[NDArray[np.float64], NDArray[np.uint8]] | tuple[None, None]:
+    """OpenCV-shaped: ``(H, mask (N, 1) uint8)``, or ``(None, None)`` when no model is found."""
+
+def estimate_homography_batch(
+    pairs: Iterable[_Pair],
+    *,
+    method: _Method = "lo-ransac",
+    threshold: float = 3.0,
+    confidence: float = 0.999,
+    max_iterations: int = 10000,
+    min_iterations: int = 0,
+    max_sample_draws: int = 0,
+    seed: int = 0,
+    refine: bool = True,
+) -> list[RobustResult]:
+    """Solve many problems in parallel (rayon, GIL released), same options for each."""
+
+def _robust_option_defaults() -> dict[str, object]: ...
+
+_ROBUST_FIELD_NAMES: list[str]
