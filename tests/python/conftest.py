@@ -1,0 +1,66 @@
+"""Shared helpers for the homog Python tests (run against the installed package)."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+class Problem(NamedTuple):
+    src: np.ndarray
+    dst: np.ndarray
+    H: np.ndarray
+    is_inlier: np.ndarray
+
+
+def random_homography(rng: np.random.Generator, width: float = 1280, height: float = 720) -> np.ndarray:
+    """A real perspective map of the image: corners moved by up to ±150 px (like homog-core's synth)."""
+    corners = np.array([[0, 0], [width, 0], [width, height], [0, height]], float)
+    moved = corners + rng.uniform(-150, 150, corners.shape)
+    # Solve the 8×8 DLT system directly (test-side ground truth, independent of homog).
+    a, b = [], []
+    for (x, y), (u, v) in zip(corners, moved):
+        a.append([x, y, 1, 0, 0, 0, -u * x, -u * y])
+        a.append([0, 0, 0, x, y, 1, -v * x, -v * y])
+        b += [u, v]
+    h = np.linalg.solve(np.array(a), np.array(b))
+    return np.append(h, 1.0).reshape(3, 3)
+
+
+def apply(H: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Test-side projection with numpy (independent of homog.project)."""
+    q = np.c_[pts, np.ones(len(pts))] @ H.T
+    return q[:, :2] / q[:, 2:]
+
+
+def make_problem(n: int = 200, outliers: float = 0.3, sigma: float = 0.5, seed: int = 0) -> Problem:
+    rng = np.random.default_rng(seed)
+    H = random_homography(rng)
+    src = rng.uniform([0, 0], [1280, 720], (n, 2))
+    dst = apply(H, src) + rng.normal(0, sigma, (n, 2))
+    k = int(round(outliers * n))
+    idx = rng.permutation(n)[:k]
+    dst[idx] = rng.uniform([-100, -100], [1380, 820], (k, 2))
+    is_inlier = np.ones(n, bool)
+    is_inlier[idx] = False
+    return Problem(src, dst, H, is_inlier)
+
+
+@pytest.fixture
+def problem() -> Problem:
+    return make_problem()
+
+
+def find_cli() -> Path | None:
+    """The `homog` binary: target/debug, target/release, or PATH."""
+    for p in (REPO / "target" / "debug" / "homog", REPO / "target" / "release" / "homog"):
+        if p.is_file():
+            return p
+    found = shutil.which("homog")
+    return Path(found) if found else None

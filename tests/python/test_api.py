@@ -1,0 +1,330 @@
+"""API, shapes and dtypes, solver agreement, round trips, results, determinism, threads."""
+
+from __future__ import annotations
+
+import pickle
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import homog
+from conftest import Problem, apply, make_problem, random_homography
+
+SQUARE = np.array([[0, 0], [100, 0], [100, 100], [0, 100]], float)
+QUAD = np.array([[10, 12], [230, 5], [250, 190], [3, 170]], float)
+
+
+def test_version_is_the_crate_version() -> None:
+    assert homog.__version__ == homog._homog.__version__
+    parts = homog.__version__.split(".")
+    assert len(parts) == 3 and all(p.isdigit() for p in parts)
+
+
+def test_all_names_exist_and_have_docs() -> None:
+    for name in homog.__all__:
+        obj = getattr(homog, name)
+        if name != "__version__":
+            assert obj.__doc__, name
+
+
+# --- input coercion -----------------------------------------------------------------------
+
+
+def _variants(a: np.ndarray) -> dict[str, object]:
+    return {
+        "float64": a,
+        "float32": a.astype(np.float32),
+        "fortran": np.asfortranarray(a),
+        "strided": np.repeat(a, 2, axis=0)[::2],
+        "list": a.tolist(),
+        "tuple": tuple(map(tuple, a.tolist())),
+        "n12": a.reshape(-1, 1, 2),
+        "int": a.astype(np.int64),
+        "big-endian": a.astype(">f8"),
+    }
+
+
+@pytest.mark.parametrize("kind", list(_variants(SQUARE)))
+def test_point_inputs_are_accepted(kind: str) -> None:
+    H = homog.homography_4pt(_variants(SQUARE)[kind], _variants(QUAD)[kind])
+    assert H.shape == (3, 3) and H.dtype == np.float64 and H.flags.c_contiguous
+    # the integer and float32 copies hold the same values here, so every layout is bit-identical
+    assert np.array_equal(H, homog.homography_4pt(SQUARE, QUAD))
+    assert np.allclose(apply(H, SQUARE), QUAD, atol=1e-9)
+
+
+def test_float32_is_converted_to_float64_exactly(problem: Problem) -> None:
+    s32, d32 = problem.src.astype(np.float32), problem.dst.astype(np.float32)
+    a = homog.estimate_homography(s32, d32, seed=4)
+    b = homog.estimate_homography(s32.astype(np.float64), d32.astype(np.float64), seed=4)
+    assert a == b
+
+
+def test_layouts_give_identical_results(problem: Problem) -> None:
+    ref = homog.estimate_homography(problem.src, problem.dst)
+    for src, dst in [
+        (np.asfortranarray(problem.src), np.asfortranarray(problem.dst)),
+        (problem.src.reshape(-1, 1, 2), problem.dst.reshape(-1, 1, 2)),
+        (problem.src.tolist(), problem.dst.tolist()),
+    ]:
+        assert homog.estimate_homography(src, dst) == ref
+
+
+def test_inputs_are_not_modified(problem: Problem) -> None:
+    src, dst = problem.src.copy(), problem.dst.copy()
+    homog.estimate_homography(src, dst)
+    homog.refine_homography(src[:20], dst[:20], problem.H)
+    assert np.array_equal(src, problem.src) and np.array_equal(dst, problem.dst)
+
+
+# --- solvers ------------------------------------------------------------------------------
+
+
+def test_4pt_equals_gauss_jordan_equals_dlt_on_exact_data() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        H = random_homography(rng)
+        src = rng.uniform([0, 0], [1280, 720], (4, 2))
+        dst = apply(H, src)
+        h4 = homog.homography_4pt(src, dst)
+        hg, scales = homog.homography_gauss_jordan(src, dst)
+        hd = homog.homography_dlt(src, dst)
+        assert scales.shape == (3,) and hg.shape == (3, 3)
+        # the seed form keeps its own scale: H @ p4 == q4 exactly (homogeneous coordinate 1)
+        assert np.allclose(hg @ [*src[3], 1], [*dst[3], 1], rtol=1e-9)
+        hgn = homog.normalize(hg)
+        assert np.allclose(h4, H, rtol=1e-7, atol=1e-9)
+        assert np.allclose(hgn, h4, rtol=1e-8, atol=1e-10)
+        assert np.allclose(hd, h4, rtol=1e-8, atol=1e-10)
+
+
+def test_dlt_on_many_exact_points_and_weights(problem: Problem) -> None:
+    inl = problem.is_inlier
+    exact_dst = apply(problem.H, problem.src)
+    H = homog.homography_dlt(problem.src, exact_dst)
+    assert np.allclose(H, problem.H, rtol=1e-8, atol=1e-10)
+    # zero weights switch the outliers off
+    Hw = homog.homography_dlt(problem.src, np.where(inl[:, None], exact_dst, problem.dst), inl.astype(float))
+    assert np.allclose(Hw, problem.H, rtol=1e-7, atol=1e-9)
+
+
+def test_refine_improves_and_reports_covariance() -> None:
+    p = make_problem(n=60, outliers=0.0, sigma=1.0, seed=5)
+    start = homog.homography_4pt(p.src[:4], p.dst[:4])
+    r = homog.refine_homography(p.src, p.dst, start)
+    assert isinstance(r, homog.RefineResult)
+    assert r.rms < r.initial_rms and 0.5 < r.rms < 1.5 and r.sigma >= r.rms
+    assert r.H.shape == (3, 3) and r.H[2, 2] == 1.0 and r.normalization == "h33"
+    assert r.covariance.shape == r.covariance_unit.shape == (9, 9)
+    assert np.allclose(r.covariance, r.covariance_unit * r.sigma**2)
+    assert np.allclose(r.covariance, r.covariance.T) and np.all(r.covariance[8] == 0)
+    assert r.iterations >= 1 and isinstance(r.converged, bool)
+    sym = homog.refine_homography(p.src, p.dst, start, residual="symmetric", loss="huber", loss_scale=2.0)
+    assert sym.rms < sym.initial_rms
+    c = homog.refine_homography(p.src, p.dst, start, loss="cauchy", max_iterations=3)
+    assert c.iterations <= 3
+    assert pickle.loads(pickle.dumps(r)) == r
+    assert "RefineResult(rms=" in repr(r)
+
+
+def test_refine_rejects_bad_options(problem: Problem) -> None:
+    with pytest.raises(homog.InvalidOptionError, match="loss"):
+        homog.refine_homography(problem.src, problem.dst, problem.H, loss="l1")  # type: ignore[arg-type]
+    with pytest.raises(homog.InvalidOptionError, match="residual"):
+        homog.refine_homography(problem.src, problem.dst, problem.H, residual="backward")  # type: ignore[arg-type]
+    with pytest.raises(homog.InvalidOptionError, match="loss_scale"):
+        homog.refine_homography(problem.src, problem.dst, problem.H, loss_scale=2.0)
+    with pytest.raises(homog.InvalidOptionError):
+        homog.refine_homography(problem.src, problem.dst, problem.H, loss="huber", loss_scale=-1.0)
+
+
+# --- homography helpers -------------------------------------------------------------------
+
+
+def test_project_round_trip_and_helpers() -> None:
+    rng = np.random.default_rng(11)
+    H = random_homography(rng)
+    pts = rng.uniform([0, 0], [1280, 720], (50, 2))
+    out = homog.project(H, pts)
+    assert out.shape == (50, 2) and out.dtype == np.float64
+    assert np.allclose(out, apply(H, pts), rtol=1e-12)
+    back = homog.project(homog.invert(H), out)
+    assert np.allclose(back, pts, atol=1e-8)
+    assert np.allclose(homog.project(H, pts.reshape(-1, 1, 2)), out)
+    # any scale of H maps the same
+    assert np.allclose(homog.project(-3.7 * H, pts), out, rtol=1e-12)
+    G = random_homography(rng)
+    assert np.allclose(homog.project(homog.compose(G, H), pts), apply(G, apply(H, pts)), rtol=1e-9)
+    assert np.allclose(homog.compose(homog.invert(H), H), np.eye(3), atol=1e-9)
+    unit = homog.normalize(H, "unit")
+    assert np.isclose(np.linalg.norm(unit), 1.0) and unit[2, 2] > 0
+    assert np.allclose(homog.normalize(unit), H / H[2, 2])
+    with pytest.raises(homog.InvalidOptionError, match="how"):
+        homog.normalize(H, "frobenius")  # type: ignore[arg-type]
+
+
+def test_normalize_falls_back_to_unit_norm_when_h33_is_zero() -> None:
+    H = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 1e-12]])
+    n = homog.normalize(H)
+    assert np.isclose(np.linalg.norm(n), 1.0)
+
+
+def test_project_names_the_point_at_infinity() -> None:
+    H = np.array([[1.0, 0, 0], [0, 1, 0], [1, 0, 1]])  # vanishing line x = -1
+    with pytest.raises(homog.AtInfinityError, match="point 2 ") as info:
+        homog.project(H, [[0, 0], [1, 1], [-1, 5], [2, 2]])
+    assert isinstance(info.value, homog.HomogError)
+
+
+# --- robust estimation --------------------------------------------------------------------
+
+
+def test_estimate_homography_result(problem: Problem) -> None:
+    r = homog.estimate_homography(problem.src, problem.dst, threshold=2.0)
+    assert isinstance(r, homog.RobustResult)
+    assert r.H.shape == (3, 3) and r.H.dtype == np.float64 and r.H[2, 2] == 1.0
+    assert r.inliers.shape == (200,) and r.inliers.dtype == np.bool_
+    assert r.num_inliers == int(r.inliers.sum())
+    assert np.sum(r.inliers & problem.is_inlier) >= 0.95 * problem.is_inlier.sum()
+    assert np.all(np.linalg.norm(apply(r.H, problem.src[r.inliers]) - problem.dst[r.inliers], axis=1) < 2.0)
+    assert r.iterations >= 1 and r.sample_draws >= r.iterations and r.lo_runs >= 0
+    assert r.score >= 0 and 0.2 < r.rms < 1.0
+    assert r.stop_reason in ("converged", "max_iterations", "max_sample_draws")
+    assert r.normalization == "h33"
+    d = r.degeneracy
+    assert isinstance(d, homog.Degeneracy) and d.off_line_inliers >= 2 and d.conditioning > 0 and d.spread > 0
+    text = repr(r)
+    assert text.startswith("RobustResult(num_inliers=") and "stop_reason=" in text and "H=[[" in text
+    assert "Degeneracy(off_line_inliers=" in repr(d)
+
+
+@pytest.mark.parametrize("method", ["ransac", "msac", "magsac", "lo-ransac"])
+def test_every_method_finds_the_model(method: str, problem: Problem) -> None:
+    r = homog.estimate_homography(problem.src, problem.dst, method=method)  # type: ignore[arg-type]
+    err = np.linalg.norm(apply(r.H, problem.src[problem.is_inlier]) - apply(problem.H, problem.src[problem.is_inlier]), axis=1)
+    assert err.mean() < 1.0, (method, err.mean())
+
+
+def test_quality_enables_prosac(problem: Problem) -> None:
+    quality = problem.is_inlier.astype(float) + np.linspace(0, 0.1, 200)
+    r = homog.estimate_homography(problem.src, problem.dst, quality=quality)
+    assert r.num_inliers >= 0.95 * problem.is_inlier.sum()
+
+
+def test_same_seed_same_result_and_other_seeds_differ(problem: Problem) -> None:
+    kw = dict(method="ransac", threshold=2.0, refine=False)
+    a = homog.estimate_homography(problem.src, problem.dst, seed=123, **kw)  # type: ignore[arg-type]
+    b = homog.estimate_homography(problem.src, problem.dst, seed=123, **kw)  # type: ignore[arg-type]
+    assert a == b and np.array_equal(a.H, b.H) and np.array_equal(a.inliers, b.inliers)
+    others = [homog.estimate_homography(problem.src, problem.dst, seed=s, **kw) for s in range(1, 9)]  # type: ignore[arg-type]
+    # a seed changes the sample sequence: over 8 seeds, the loop statistics cannot all agree
+    assert len({(o.iterations, o.sample_draws, o.score) for o in others + [a]}) > 1
+    # ... while the model found is the same within noise
+    assert all(abs(o.num_inliers - a.num_inliers) <= 5 for o in others)
+
+
+def test_defaults_equal_explicit_defaults(problem: Problem) -> None:
+    explicit = {k: v for k, v in homog._homog._robust_option_defaults().items()}
+    assert homog.estimate_homography(problem.src, problem.dst) == homog.estimate_homography(
+        problem.src, problem.dst, **explicit  # type: ignore[arg-type]
+    )
+
+
+def test_find_homography_is_opencv_shaped(problem: Problem) -> None:
+    H, mask = homog.find_homography(problem.src, problem.dst, "ransac", 3.0)
+    assert H is not None and mask is not None
+    assert H.shape == (3, 3) and H.dtype == np.float64
+    assert mask.shape == (200, 1) and mask.dtype == np.uint8 and set(np.unique(mask)) <= {0, 1}
+    r = homog.estimate_homography(problem.src, problem.dst, method="ransac", threshold=3.0)
+    assert np.array_equal(H, r.H) and np.array_equal(mask[:, 0].astype(bool), r.inliers)
+    # OpenCV's (N, 1, 2) float32 layout
+    H32, _ = homog.find_homography(problem.src.astype(np.float32).reshape(-1, 1, 2), problem.dst.astype(np.float32).reshape(-1, 1, 2))
+    assert H32 is not None
+
+
+def test_find_homography_returns_none_none_without_a_model() -> None:
+    x = np.linspace(0, 500, 50)
+    line = np.c_[x, 0.5 * x + 3]
+    assert homog.find_homography(line, line + 1) == (None, None)  # Degenerate
+    rng = np.random.default_rng(2)
+    assert homog.find_homography(rng.uniform(0, 1000, (8, 2)), rng.uniform(0, 1000, (8, 2))) == (None, None)  # NoConsensus
+    with pytest.raises(homog.NonFiniteError):  # bad input still raises
+        homog.find_homography(np.full((10, 2), np.nan), np.zeros((10, 2)))
+    with pytest.raises(ValueError, match="dst must have shape"):
+        homog.find_homography(line, np.zeros((50, 3)))
+
+
+def test_results_pickle_and_compare(problem: Problem) -> None:
+    r = homog.estimate_homography(problem.src, problem.dst)
+    for proto in range(2, pickle.HIGHEST_PROTOCOL + 1):
+        back = pickle.loads(pickle.dumps(r, protocol=proto))
+        assert back == r and back is not r
+        assert np.array_equal(back.H, r.H) and np.array_equal(back.inliers, r.inliers)
+        assert back.degeneracy == r.degeneracy and back.stop_reason == r.stop_reason
+        assert back.score == r.score and back.rms == r.rms
+    other = homog.estimate_homography(problem.src, problem.dst, threshold=1.0)
+    assert other != r
+    with pytest.raises(TypeError):
+        hash(r)  # compares by value, so unhashable
+
+
+def test_results_are_frozen(problem: Problem) -> None:
+    r = homog.estimate_homography(problem.src, problem.dst)
+    with pytest.raises(AttributeError):
+        r.num_inliers = 3  # type: ignore[misc]
+    r.H[0, 0] = 99.0  # a copy: the result does not change
+    assert r.H[0, 0] != 99.0
+
+
+def test_result_constructor_validates() -> None:
+    d = homog.Degeneracy(4, 0.1, 10.0, 50.0)
+    r = homog.RobustResult(np.eye(3), [True, False, True], 1, 1, 0.0, 0, 0.0, "converged", d, "h33")
+    assert r.num_inliers == 2
+    with pytest.raises(homog.InvalidOptionError, match="stop_reason"):
+        homog.RobustResult(np.eye(3), [True], 1, 1, 0.0, 0, 0.0, "bored", d, "h33")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"H must have shape \(3, 3\)"):
+        homog.RobustResult(np.eye(2), [True], 1, 1, 0.0, 0, 0.0, "converged", d, "h33")
+
+
+# --- GIL ----------------------------------------------------------------------------------
+
+
+def test_gil_is_released_during_estimation() -> None:
+    p = make_problem(n=2000, outliers=0.5, seed=9)
+    kw = dict(method="msac", min_iterations=3000, max_iterations=3000, refine=False)
+    counter = [0]
+    stop = threading.Event()
+
+    def spin() -> None:
+        while not stop.is_set():
+            counter[0] += 1
+
+    t = threading.Thread(target=spin)
+    t.start()
+    try:
+        time.sleep(0.05)
+        start = time.perf_counter()
+        before = counter[0]
+        homog.estimate_homography_batch([(p.src, p.dst)] * 2, **kw)  # type: ignore[arg-type]
+        homog.estimate_homography(p.src, p.dst, **kw)  # type: ignore[arg-type]
+        during = counter[0] - before
+        elapsed = time.perf_counter() - start
+    finally:
+        stop.set()
+        t.join()
+    # With the GIL held the spinning thread would be frozen for the whole call.
+    print(f"GIL test: {elapsed:.3f} s of estimation, {during} spins of the other thread")
+    assert elapsed > 0.02 and during > 1000, (elapsed, during)
+
+
+def test_threads_give_the_same_results(problem: Problem) -> None:
+    ref = homog.estimate_homography(problem.src, problem.dst, seed=5)
+    out: list[homog.RobustResult] = []
+    threads = [threading.Thread(target=lambda: out.append(homog.estimate_homography(problem.src, problem.dst, seed=5))) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(out) == 4 and all(o == ref for o in out)

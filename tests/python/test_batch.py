@@ -1,0 +1,74 @@
+"""estimate_homography_batch: bit-identical to the loop, errors with the pair index."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import homog
+from conftest import make_problem
+
+PAIRS = [make_problem(n=60 + 20 * k, outliers=0.1 * (k % 5), seed=k) for k in range(24)]
+
+
+@pytest.mark.parametrize(
+    "options",
+    [{}, {"method": "magsac", "threshold": 2.0, "seed": 9}, {"method": "ransac", "refine": False, "max_iterations": 500}],
+)
+def test_batch_equals_loop_bit_for_bit(options: dict[str, object]) -> None:
+    pairs = [(p.src, p.dst) for p in PAIRS]
+    batch = homog.estimate_homography_batch(pairs, **options)  # type: ignore[arg-type]
+    loop = [homog.estimate_homography(s, d, **options) for s, d in pairs]  # type: ignore[arg-type]
+    assert len(batch) == len(loop) == 24
+    for b, r in zip(batch, loop):
+        assert b == r  # every field, floats compared exactly
+        assert np.array_equal(b.H, r.H) and b.H.tobytes() == r.H.tobytes()
+
+
+def test_batch_is_deterministic_across_runs() -> None:
+    pairs = [(p.src, p.dst) for p in PAIRS]
+    assert homog.estimate_homography_batch(pairs, seed=1) == homog.estimate_homography_batch(pairs, seed=1)
+
+
+def test_batch_accepts_quality_triples_lists_and_iterables() -> None:
+    p = PAIRS[3]
+    q = np.linspace(1, 0, len(p.src))
+    [r] = homog.estimate_homography_batch([(p.src, p.dst, q)])
+    assert r == homog.estimate_homography(p.src, p.dst, quality=q)
+    [r2] = homog.estimate_homography_batch([[p.src.tolist(), p.dst.tolist(), None]])
+    assert r2 == homog.estimate_homography(p.src, p.dst)
+    gen = ((x.src, x.dst) for x in PAIRS[:3])
+    assert len(homog.estimate_homography_batch(gen)) == 3
+    assert homog.estimate_homography_batch([]) == []
+
+
+def test_batch_raises_the_first_failing_pair_with_its_index() -> None:
+    pairs = [(p.src, p.dst) for p in PAIRS[:6]]
+    bad_dst = PAIRS[4].dst.copy()
+    bad_dst[2] = np.nan
+    pairs[4] = (PAIRS[4].src, bad_dst)
+    x = np.linspace(0, 100, 30)
+    pairs[5] = (np.c_[x, x], np.c_[x, 2 * x])  # also fails, later
+    with pytest.raises(homog.NonFiniteError, match=r"^pairs\[4\]: non-finite value .* in dst at index 2") as info:
+        homog.estimate_homography_batch(pairs)
+    assert info.value.pair_index == 4  # type: ignore[attr-defined]
+    assert isinstance(info.value.__cause__, homog.NonFiniteError)
+    with pytest.raises(homog.DegenerateError, match=r"^pairs\[4\]: .*collinear"):
+        homog.estimate_homography_batch(pairs[:4] + pairs[5:])
+    with pytest.raises(homog.LengthMismatchError, match=r"^pairs\[0\]: "):
+        homog.estimate_homography_batch([(PAIRS[0].src, PAIRS[0].dst[:-2])])
+    with pytest.raises(homog.TooFewPointsError, match=r"^pairs\[1\]: "):
+        homog.estimate_homography_batch([pairs[0], (PAIRS[0].src[:3], PAIRS[0].dst[:3])])
+
+
+def test_batch_shape_and_structure_errors_name_the_pair() -> None:
+    good = (PAIRS[0].src, PAIRS[0].dst)
+    with pytest.raises(ValueError, match=r"^pairs\[1\]: dst must have shape \(N, 2\) or \(N, 1, 2\), got \(60, 3\)"):
+        homog.estimate_homography_batch([good, (PAIRS[0].src, np.zeros((60, 3)))])
+    with pytest.raises(TypeError, match=r"^pairs\[2\]: src must hold real numbers"):
+        homog.estimate_homography_batch([good, good, (np.zeros((60, 2), complex), PAIRS[0].dst)])
+    for item in [(PAIRS[0].src,), PAIRS[0].src[0, 0], "ab"]:
+        with pytest.raises(TypeError, match=r"^pairs\[1\]: each item must be a \(src, dst\)"):
+            homog.estimate_homography_batch([good, item])  # type: ignore[list-item]
+    with pytest.raises(TypeError):
+        homog.estimate_homography_batch(5)  # type: ignore[arg-type]
