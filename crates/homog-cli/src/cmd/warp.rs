@@ -1,0 +1,106 @@
+//! `homog warp`: decode (with limits), warp with `homog_core::warp::warp_image`, encode.
+
+use std::borrow::Cow;
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Context, Result};
+use image::{ColorType, DynamicImage, ImageDecoder, ImageFormat, ImageReader, Limits};
+
+use crate::cmd::Status;
+use crate::config::WarpConfig;
+use crate::input::read_homography;
+
+/// Largest image (input or output) accepted, in pixels.
+pub const MAX_PIXELS: u64 = 100_000_000;
+/// Largest decoded image accepted, in bytes.
+pub const MAX_BYTES: u64 = 1 << 30;
+/// Largest side accepted, in pixels.
+const MAX_SIDE: u32 = 1 << 20;
+
+/// Run `homog warp`.
+pub fn run(cfg: &WarpConfig) -> Result<Status> {
+    let h = read_homography(&cfg.homography)?;
+    let img = load_image(&cfg.input)?;
+    let (width, height) = cfg.size.unwrap_or((img.width(), img.height()));
+    let pixels = u64::from(width) * u64::from(height);
+    if pixels > MAX_PIXELS {
+        bail!("--size: {width}x{height} is {pixels} pixels, more than the limit of {MAX_PIXELS}");
+    }
+    let out = homog_core::warp::warp_image(&img, &h, width, height)?;
+    save_image(&out, &cfg.output)?;
+    Ok(Status::Success)
+}
+
+/// Decode an image (format guessed from its content) within [`MAX_PIXELS`] and [`MAX_BYTES`].
+pub fn load_image(path: &Path) -> Result<DynamicImage> {
+    let name = path.display().to_string();
+    if path.is_dir() {
+        bail!("{name}: is a directory");
+    }
+    let mut reader = ImageReader::open(path)
+        .with_context(|| name.clone())?
+        .with_guessed_format()
+        .with_context(|| name.clone())?;
+    let mut limits = Limits::default();
+    limits.max_image_width = Some(MAX_SIDE);
+    limits.max_image_height = Some(MAX_SIDE);
+    limits.max_alloc = Some(MAX_BYTES);
+    reader.limits(limits);
+    let decoder = reader.into_decoder().with_context(|| name.clone())?;
+    let (w, h) = decoder.dimensions();
+    let pixels = u64::from(w) * u64::from(h);
+    if pixels > MAX_PIXELS {
+        bail!(
+            "{name}: the image is {w}x{h} = {pixels} pixels, more than the limit of {MAX_PIXELS}"
+        );
+    }
+    if decoder.total_bytes() > MAX_BYTES {
+        bail!(
+            "{name}: the decoded image would take {} bytes, more than the limit of {MAX_BYTES}",
+            decoder.total_bytes()
+        );
+    }
+    DynamicImage::from_decoder(decoder).with_context(|| name.clone())
+}
+
+/// The image in a colour type the format can store (JPEG: no alpha, 8 bits; BMP/TGA: 8 bits;
+/// PNG: no float).
+fn storable(img: &DynamicImage, format: ImageFormat) -> Cow<'_, DynamicImage> {
+    let c = img.color();
+    let eight_bit = matches!(
+        c,
+        ColorType::L8 | ColorType::La8 | ColorType::Rgb8 | ColorType::Rgba8
+    );
+    let to8 = |img: &DynamicImage| match (c.has_color(), c.has_alpha()) {
+        (false, false) => DynamicImage::ImageLuma8(img.to_luma8()),
+        (false, true) => DynamicImage::ImageLumaA8(img.to_luma_alpha8()),
+        (true, false) => DynamicImage::ImageRgb8(img.to_rgb8()),
+        (true, true) => DynamicImage::ImageRgba8(img.to_rgba8()),
+    };
+    match format {
+        ImageFormat::Jpeg => match c {
+            ColorType::L8 | ColorType::Rgb8 => Cow::Borrowed(img),
+            _ if c.has_color() => Cow::Owned(DynamicImage::ImageRgb8(img.to_rgb8())),
+            _ => Cow::Owned(DynamicImage::ImageLuma8(img.to_luma8())),
+        },
+        ImageFormat::Png => match c {
+            ColorType::Rgb32F => Cow::Owned(DynamicImage::ImageRgb16(img.to_rgb16())),
+            ColorType::Rgba32F => Cow::Owned(DynamicImage::ImageRgba16(img.to_rgba16())),
+            _ => Cow::Borrowed(img),
+        },
+        ImageFormat::Tiff => Cow::Borrowed(img),
+        _ if eight_bit => Cow::Borrowed(img),
+        _ => Cow::Owned(to8(img)),
+    }
+}
+
+/// Encode `img` to `path`, the format from the extension.
+pub fn save_image(img: &DynamicImage, path: &Path) -> Result<()> {
+    let name = path.display().to_string();
+    let format = ImageFormat::from_path(path).map_err(|_| {
+        anyhow!("{name}: unknown image format (use .png, .jpg, .bmp, .tif or .tga)")
+    })?;
+    storable(img, format)
+        .save_with_format(path, format)
+        .with_context(|| name.clone())
+}
