@@ -1,1 +1,9 @@
+//! The one integration-test binary of homog-core (ripgrep / nalgebra style).
+#![allow(clippy::float_cmp, clippy::unwrap_used, missing_docs)]
 
+mod common;
+mod golden;
+mod props;
+mod ransac;
+mod real_data;
+mod solvers;

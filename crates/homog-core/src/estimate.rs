@@ -6,7 +6,7 @@ use nalgebra::Matrix3;
 use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
-use crate::refine::{refine_homography, RefineOptions};
+use crate::refine::{refine_impl, RefineOptions};
 use crate::robust::{
     all_collinear, assess, refit, run, Isa, LoScratch, LoopConfig, MagsacScorer, MsacScorer,
     ProsacSampler, RansacScorer, RobustMethod, RobustOptions, RobustReport, Scorer, SoaData,
@@ -17,7 +17,7 @@ use crate::types::{check_per_point, validate_correspondences, Point2};
 /// Minimum consensus: a model needs `min(N, MIN_CONSENSUS)` inliers.
 pub const MIN_CONSENSUS: usize = 5;
 /// LM iterations of the final polish.
-const POLISH_LM_ITERATIONS: usize = 10;
+const POLISH_LM_ITERATIONS: usize = 3;
 
 /// Robustly estimate `H` with `x_dst ~ H · x_src` from correspondences with outliers.
 ///
@@ -36,7 +36,11 @@ const POLISH_LM_ITERATIONS: usize = 10;
 /// assert!(r.num_inliers >= 75);
 /// assert!((r.h.map(src[1]) - dst[1]).norm() < 1e-6);
 /// ```
-pub fn estimate_homography(src: &[Point2], dst: &[Point2], opts: &RobustOptions<'_>) -> Result<RobustReport> {
+pub fn estimate_homography(
+    src: &[Point2],
+    dst: &[Point2],
+    opts: &RobustOptions<'_>,
+) -> Result<RobustReport> {
     opts.validate()?;
     validate_correspondences(src, dst, 4)?;
     let n = src.len();
@@ -44,13 +48,19 @@ pub fn estimate_homography(src: &[Point2], dst: &[Point2], opts: &RobustOptions<
         check_per_point(q, n, "quality", false)?;
     }
     if all_collinear(src, 1e-9) {
-        return Err(Error::degenerate(format!("all {n} source points are collinear")));
+        return Err(Error::degenerate(format!(
+            "all {n} source points are collinear"
+        )));
     }
     if all_collinear(dst, 1e-9) {
-        return Err(Error::degenerate(format!("all {n} destination points are collinear")));
+        return Err(Error::degenerate(format!(
+            "all {n} destination points are collinear"
+        )));
     }
-    let ts = Similarity::hartley(src, None).ok_or_else(|| Error::degenerate("all source points coincide"))?;
-    let td = Similarity::hartley(dst, None).ok_or_else(|| Error::degenerate("all destination points coincide"))?;
+    let ts = Similarity::hartley(src, None)
+        .ok_or_else(|| Error::degenerate("all source points coincide"))?;
+    let td = Similarity::hartley(dst, None)
+        .ok_or_else(|| Error::degenerate("all destination points coincide"))?;
 
     // PROSAC works on data sorted best first; `order[k]` is the input index of row k.
     let order: Vec<usize> = match opts.quality {
@@ -80,11 +90,36 @@ pub fn estimate_homography(src: &[Point2], dst: &[Point2], opts: &RobustOptions<
         isa: Isa::detect(),
     };
     match opts.method {
-        RobustMethod::Ransac => finish(src, dst, &d, RansacScorer { threshold_sq: t2 }, &cfg, opts, &ts, &td),
-        RobustMethod::Msac | RobustMethod::LoRansac => {
-            finish(src, dst, &d, MsacScorer { threshold_sq: t2 }, &cfg, opts, &ts, &td)
-        }
-        RobustMethod::Magsac => finish(src, dst, &d, MagsacScorer { threshold_sq: t2 }, &cfg, opts, &ts, &td),
+        RobustMethod::Ransac => finish(
+            src,
+            dst,
+            &d,
+            RansacScorer { threshold_sq: t2 },
+            &cfg,
+            opts,
+            &ts,
+            &td,
+        ),
+        RobustMethod::Msac | RobustMethod::LoRansac => finish(
+            src,
+            dst,
+            &d,
+            MsacScorer { threshold_sq: t2 },
+            &cfg,
+            opts,
+            &ts,
+            &td,
+        ),
+        RobustMethod::Magsac => finish(
+            src,
+            dst,
+            &d,
+            MagsacScorer { threshold_sq: t2 },
+            &cfg,
+            opts,
+            &ts,
+            &td,
+        ),
     }
 }
 
@@ -102,9 +137,21 @@ fn finish<S: Scorer>(
     let n = d.len();
     let mut scratch = LoScratch::new(n);
     let res = if opts.quality.is_some() {
-        run(d, scorer, &mut ProsacSampler::new(n, opts.seed), cfg, &mut scratch)
+        run(
+            d,
+            scorer,
+            &mut ProsacSampler::new(n, opts.seed),
+            cfg,
+            &mut scratch,
+        )
     } else {
-        run(d, scorer, &mut UniformSampler::new(n, opts.seed), cfg, &mut scratch)
+        run(
+            d,
+            scorer,
+            &mut UniformSampler::new(n, opts.seed),
+            cfg,
+            &mut scratch,
+        )
     };
     let Some(mut hn) = res.h else {
         return Err(Error::degenerate(format!(
@@ -116,20 +163,21 @@ fn finish<S: Scorer>(
     let needed = n.min(MIN_CONSENSUS);
 
     // Polish: weighted DLT refits until the inlier set stops changing.
-    let mut eigenvalues = None;
     for round in 0..POLISH_MAX_ROUNDS {
         scratch.eval(cfg.isa, &hn, d);
         std::mem::swap(&mut scratch.mask, &mut scratch.mask_prev);
-        let Some(r) = refit(d, &scratch.r2, scorer, &mut scratch.mask) else {
+        let Some(r) = refit(d, &scratch.r2, scorer, &mut scratch.mask, &hn, false) else {
             break;
         };
         let stable = round > 0 && scratch.mask == scratch.mask_prev;
         hn = r.h;
-        eigenvalues = Some(r.eigenvalues);
         if stable {
             break;
         }
     }
+    // One full eigen-decomposition on the final inlier set, for the degeneracy verdict.
+    scratch.eval(cfg.isa, &hn, d);
+    let eigenvalues = refit(d, &scratch.r2, scorer, &mut scratch.mask, &hn, true).map(|r| r.eigenvalues);
     let to_pixels = |h: &[f64; 9]| td.inverse_matrix() * Matrix3::from_row_slice(h) * ts.matrix();
     let mut h = Homography::from_matrix(to_pixels(&hn))
         .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
@@ -138,7 +186,10 @@ fn finish<S: Scorer>(
     let inliers_of = |h: &Homography| -> Vec<bool> {
         let t2 = opts.threshold * opts.threshold;
         (0..src.len())
-            .map(|i| h.try_map(src[i]).is_some_and(|q| (q - dst[i]).norm_squared() < t2))
+            .map(|i| {
+                h.try_map(src[i])
+                    .is_some_and(|q| (q - dst[i]).norm_squared() < t2)
+            })
             .collect()
     };
     let mut inliers = inliers_of(&h);
@@ -163,9 +214,16 @@ fn finish<S: Scorer>(
     if opts.refine && num_inliers > 4 {
         let ro = RefineOptions {
             max_iterations: POLISH_LM_ITERATIONS,
+            residual: std::env::var("HR").map_or(crate::refine::Residual::Forward, |_| {
+                crate::refine::Residual::Symmetric
+            }),
+            loss: std::env::var("HL")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .map_or(crate::refine::Loss::Squared, crate::refine::Loss::Cauchy),
             ..RefineOptions::default()
         };
-        if let Ok(r) = refine_homography(&si, &di, &h, &ro) {
+        if let Ok(r) = refine_impl(&si, &di, &h, &ro, false) {
             let new_inliers = inliers_of(&r.h);
             let count = new_inliers.iter().filter(|b| **b).count();
             if count >= num_inliers {
@@ -203,7 +261,10 @@ fn rms_forward(h: &Homography, src: &[Point2], dst: &[Point2]) -> f64 {
     let ss: f64 = src
         .iter()
         .zip(dst)
-        .map(|(s, d)| h.try_map(*s).map_or(f64::INFINITY, |q| (q - d).norm_squared()))
+        .map(|(s, d)| {
+            h.try_map(*s)
+                .map_or(f64::INFINITY, |q| (q - d).norm_squared())
+        })
         .sum();
     (ss / (2 * src.len()) as f64).sqrt()
 }

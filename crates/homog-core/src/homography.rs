@@ -150,7 +150,8 @@ impl Homography {
         match how {
             Normalization::Unnormalized => *self,
             Normalization::H33 => {
-                let (m, normalization) = normalize_matrix(&self.m).unwrap_or((self.m, self.normalization));
+                let (m, normalization) =
+                    normalize_matrix(&self.m).unwrap_or((self.m, self.normalization));
                 Homography { m, normalization }
             }
             Normalization::UnitNorm => Homography {
@@ -255,7 +256,8 @@ impl Homography {
     /// assert_eq!(e, 5.0);
     /// ```
     pub fn transfer_error(&self, src: Point2, dst: Point2) -> f64 {
-        self.try_map(src).map_or(f64::INFINITY, |q| (q - dst).norm())
+        self.try_map(src)
+            .map_or(f64::INFINITY, |q| (q - dst).norm())
     }
 }
 
@@ -278,7 +280,9 @@ fn unit_norm(m: &Matrix3<f64>) -> Matrix3<f64> {
     let pivot = if m[(2, 2)].abs() >= H33_RELATIVE_TOLERANCE * n {
         m[(2, 2)]
     } else {
-        m.iter().copied().fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a })
+        m.iter()
+            .copied()
+            .fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a })
     };
     if pivot < 0.0 {
         -m / n
@@ -302,7 +306,7 @@ pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
         return Err(Error::degenerate("the homography matrix is zero"));
     }
     let det = (m / n).determinant();
-    if det.abs() < 1e-14 {
+    if det.abs() < 1e-15 {
         return Err(Error::degenerate(format!(
             "the homography matrix is singular (det of the unit-norm matrix = {det:.3e})"
         )));
@@ -340,7 +344,10 @@ mod tests {
         m[(1, 2)] = f64::NAN;
         assert_eq!(
             Homography::from_matrix(m),
-            Err(Error::NonFinite { what: "H", index: 5 })
+            Err(Error::NonFinite {
+                what: "H",
+                index: 5
+            })
         );
     }
 }

@@ -53,7 +53,7 @@ pub use normalize::Similarity;
 pub use refine::{refine_homography, Loss, Matrix9, RefineOptions, Refinement, Residual};
 pub use robust::{Degeneracy, RobustMethod, RobustOptions, RobustReport, StopReason};
 pub use solvers::{
-    homography_4pt, homography_dlt, homography_dlt_with, homography_gauss_jordan, solve_4pt, DltBackend,
-    SampleRejection, SeedSolution,
+    homography_4pt, homography_dlt, homography_dlt_with, homography_gauss_jordan, solve_4pt,
+    DltBackend, SampleRejection, SeedSolution,
 };
 pub use types::{validate_correspondences, Point2};

@@ -100,16 +100,6 @@ impl Similarity {
     /// ```
     pub fn inverse_matrix(&self) -> Matrix3<f64> {
         let r = 1.0 / self.scale;
-        Matrix3::new(
-            r,
-            0.0,
-            self.centre.x,
-            0.0,
-            r,
-            self.centre.y,
-            0.0,
-            0.0,
-            1.0,
-        )
+        Matrix3::new(r, 0.0, self.centre.x, 0.0, r, self.centre.y, 0.0, 0.0, 1.0)
     }
 }

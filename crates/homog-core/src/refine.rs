@@ -122,6 +122,9 @@ struct Problem<'a> {
     opts: &'a RefineOptions,
 }
 
+const FORWARD_PATTERN: [[usize; 6]; 2] = [[0, 1, 2, 6, 7, 8], [3, 4, 5, 6, 7, 8]];
+const DENSE_PATTERN: [[usize; 9]; 2] = [[0, 1, 2, 3, 4, 5, 6, 7, 8], [0, 1, 2, 3, 4, 5, 6, 7, 8]];
+
 /// Accumulated normal equations at one H.
 struct Normal {
     jtj: SMatrix<f64, 9, 9>,
@@ -164,7 +167,7 @@ impl Problem<'_> {
                     jac[1][6 + k] = -b * p[k] * iw;
                 }
             }
-            self.accumulate(&mut n, r, &jac, with_jac);
+            self.accumulate(&mut n, r, &jac, with_jac, &FORWARD_PATTERN);
             if let Some(g) = &g {
                 let q2 = g * y;
                 if !(q2.z.abs() > 1e-300) {
@@ -186,14 +189,23 @@ impl Problem<'_> {
                         }
                     }
                 }
-                self.accumulate(&mut n, r2, &jac2, with_jac);
+                self.accumulate(&mut n, r2, &jac2, with_jac, &DENSE_PATTERN);
             }
         }
         Some(n)
     }
 
+    /// Add one residual block; `pattern[row]` lists the Jacobian row's structural non-zeros
+    /// (the forward error's u-row only involves h1·, h3·; its v-row h2·, h3·).
     #[inline]
-    fn accumulate(&self, n: &mut Normal, r: [f64; 2], jac: &[[f64; 9]; 2], with_jac: bool) {
+    fn accumulate<const K: usize>(
+        &self,
+        n: &mut Normal,
+        r: [f64; 2],
+        jac: &[[f64; 9]; 2],
+        with_jac: bool,
+        pattern: &[[usize; K]; 2],
+    ) {
         let r2 = r[0] * r[0] + r[1] * r[1];
         let (rho, w) = self.opts.loss.eval(r2);
         n.cost += rho;
@@ -201,13 +213,10 @@ impl Problem<'_> {
         n.m += 2;
         if with_jac {
             for row in 0..2 {
-                for i in 0..9 {
+                for &i in &pattern[row] {
                     let ji = jac[row][i] * w;
-                    if ji == 0.0 {
-                        continue;
-                    }
                     n.jtr[i] += ji * r[row];
-                    for j in 0..9 {
+                    for &j in &pattern[row] {
                         n.jtj[(i, j)] += ji * jac[row][j];
                     }
                 }
@@ -233,6 +242,18 @@ pub fn refine_homography(
     dst: &[Point2],
     initial: &Homography,
     opts: &RefineOptions,
+) -> Result<Refinement> {
+    refine_impl(src, dst, initial, opts, true)
+}
+
+/// The refinement; without `covariance` the covariance fields are zero (the robust polish
+/// does not need them and skips their extra pass).
+pub(crate) fn refine_impl(
+    src: &[Point2],
+    dst: &[Point2],
+    initial: &Homography,
+    opts: &RefineOptions,
+    covariance: bool,
 ) -> Result<Refinement> {
     validate_correspondences(src, dst, 4)?;
     if opts.max_iterations == 0 {
@@ -264,7 +285,11 @@ pub fn refine_homography(
     let mut hn = td.matrix() * initial.matrix() * ts.inverse_matrix();
     // Fix the largest entry (row-major index `kf`) to 1.
     let kf = (0..9)
-        .max_by(|&i, &j| hn[(i / 3, i % 3)].abs().total_cmp(&hn[(j / 3, j % 3)].abs()))
+        .max_by(|&i, &j| {
+            hn[(i / 3, i % 3)]
+                .abs()
+                .total_cmp(&hn[(j / 3, j % 3)].abs())
+        })
         .unwrap_or(8);
     hn /= hn[(kf / 3, kf % 3)];
     let free: Vec<usize> = (0..9).filter(|&i| i != kf).collect();
@@ -313,9 +338,9 @@ pub fn refine_homography(
                 _ => lambda *= 10.0,
             }
         }
-        cur = prob
-            .eval(&hn, true)
-            .ok_or(Error::Numerical { stage: "LM refinement" })?;
+        cur = prob.eval(&hn, true).ok_or(Error::Numerical {
+            stage: "LM refinement",
+        })?;
         if !improved || converged {
             converged = true;
             break;
@@ -332,6 +357,18 @@ pub fn refine_homography(
         0.0
     };
 
+    if !covariance {
+        return Ok(Refinement {
+            h,
+            initial_rms,
+            rms,
+            sigma,
+            covariance: Matrix9::zeros(),
+            covariance_unit: Matrix9::zeros(),
+            iterations,
+            converged,
+        });
+    }
     // Unweighted Gauss–Newton normal matrix for the covariance.
     let plain = RefineOptions {
         loss: Loss::Squared,
@@ -341,9 +378,9 @@ pub fn refine_homography(
         opts: &plain,
         ..prob
     };
-    let nrm = plain_prob
-        .eval(&hn, true)
-        .ok_or(Error::Numerical { stage: "covariance" })?;
+    let nrm = plain_prob.eval(&hn, true).ok_or(Error::Numerical {
+        stage: "covariance",
+    })?;
     let a = SMatrix::<f64, 8, 8>::from_fn(|i, j| nrm.jtj[(free[i], free[j])]);
     let c8 = a
         .try_inverse()

@@ -52,7 +52,9 @@ impl Problem {
     /// ```
     pub fn generate(n: usize, outlier_ratio: f64, sigma: f64, seed: u64) -> Problem {
         let mut rng = Rng::new(seed ^ 0x5EED_0F_5E_ED);
-        let mut uni = move |a: f64, b: f64| a + (b - a) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64);
+        let mut uni = move |a: f64, b: f64| {
+            a + (b - a) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+        };
         let corners = [
             Point2::new(0.0, 0.0),
             Point2::new(WIDTH, 0.0),
@@ -68,7 +70,9 @@ impl Problem {
                 break h;
             }
         };
-        let src: Vec<Point2> = (0..n).map(|_| Point2::new(uni(0.0, WIDTH), uni(0.0, HEIGHT))).collect();
+        let src: Vec<Point2> = (0..n)
+            .map(|_| Point2::new(uni(0.0, WIDTH), uni(0.0, HEIGHT)))
+            .collect();
         let n_out = (outlier_ratio * n as f64).round() as usize;
         // choose outliers by a partial Fisher–Yates shuffle
         let mut idx: Vec<usize> = (0..n).collect();
@@ -87,7 +91,10 @@ impl Problem {
                 let (gx, gy) = gauss_pair(&mut uni);
                 dst.push(Point2::new(q.x + sigma * gx, q.y + sigma * gy));
             } else {
-                dst.push(Point2::new(uni(-100.0, WIDTH + 100.0), uni(-100.0, HEIGHT + 100.0)));
+                dst.push(Point2::new(
+                    uni(-100.0, WIDTH + 100.0),
+                    uni(-100.0, HEIGHT + 100.0),
+                ));
             }
         }
         Problem {

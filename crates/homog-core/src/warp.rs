@@ -14,10 +14,12 @@
 //!
 //! The kernel is [`warp_raw`] (interleaved samples, `u8`, `u16` or `f32`); [`warp_image`] wraps
 //! it for [`image::DynamicImage`]. Per output row it precomputes the homogeneous row start, so a
-//! pixel costs one division pair and four taps per channel, and it allocates nothing per pixel.
+//! pixel costs one division and four taps per channel; it allocates nothing per pixel, works in
+//! cache-sized tiles, and runs bands of rows in parallel on rayon's pool.
 
 use image::{DynamicImage, ImageBuffer, Pixel};
 use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::homography::Homography;
@@ -243,74 +245,103 @@ struct Geometry {
     dst_width: usize,
 }
 
+/// Output rows per tile.
+const BAND: usize = 32;
+/// Output columns per tile.
+const STRIP: usize = 128;
+
 /// Relative size of the homogeneous coordinate below which a pre-image is at infinity.
 const W_EPSILON: f64 = 1e-12;
 
+/// Warp every band of `BAND` output rows, in parallel (rayon).
 fn warp_rows<T: Sample, const C: usize>(src: &[T], g: &Geometry, dst: &mut [T]) {
+    let row_len = g.dst_width * C;
+    dst.par_chunks_mut(BAND * row_len)
+        .enumerate()
+        .for_each(|(band_index, band)| warp_band::<T, C>(src, g, band_index, band));
+}
+
+/// Warp one band of output rows (rows `band_index · BAND …`), in tiles of `STRIP` columns so
+/// that the input pixels a tile reads stay in cache.
+fn warp_band<T: Sample, const C: usize>(
+    src: &[T],
+    g: &Geometry,
+    band_index: usize,
+    band: &mut [T],
+) {
     let m = &g.m;
     let (sw, sh) = (g.src_width, g.src_height);
     let (swf, shf) = (sw as f64, sh as f64);
     let stride = sw * C;
-    let w_scale = m.row(2).abs().sum();
-    for (j, row) in dst.chunks_exact_mut(g.dst_width * C).enumerate() {
-        let jf = j as f64;
-        // Homogeneous pre-image of (0, j): the row start; each step in x adds column 0.
-        let bx = m[(0, 1)] * jf + m[(0, 2)];
-        let by = m[(1, 1)] * jf + m[(1, 2)];
-        let bw = m[(2, 1)] * jf + m[(2, 2)];
-        for (i, px) in row.chunks_exact_mut(C).enumerate() {
-            let fi = i as f64;
-            let w = m[(2, 0)] * fi + bw;
-            // NaN-safe: a NaN fails every comparison.
-            let in_front = w > W_EPSILON * w_scale;
-            if !in_front {
-                px.fill(T::default());
-                continue;
-            }
-            let x = (m[(0, 0)] * fi + bx) / w;
-            let y = (m[(1, 0)] * fi + by) / w;
-            let inside = x > -1.0 && x < swf && y > -1.0 && y < shf;
-            if !inside {
-                px.fill(T::default());
-                continue;
-            }
-            let (x0f, y0f) = (x.floor(), y.floor());
-            let (fx, fy) = ((x - x0f) as f32, (y - y0f) as f32);
-            let (x0, y0) = (x0f as isize, y0f as isize);
-            let weights = [
-                (1.0 - fx) * (1.0 - fy),
-                fx * (1.0 - fy),
-                (1.0 - fx) * fy,
-                fx * fy,
-            ];
-            let mut acc = [0.0f32; C];
-            if x0 >= 0 && y0 >= 0 && (x0 as usize) + 1 < sw && (y0 as usize) + 1 < sh {
-                // All four taps inside: the common case.
-                let base = (y0 as usize) * stride + (x0 as usize) * C;
-                let taps = [base, base + C, base + stride, base + stride + C];
-                for (t, wt) in taps.iter().zip(weights) {
-                    let s = &src[*t..*t + C];
-                    for c in 0..C {
-                        acc[c] += wt * s[c].to_f32();
-                    }
-                }
-            } else {
-                // Near the border: taps outside the input contribute the fill value 0.
-                let offsets = [(0, 0), (1, 0), (0, 1), (1, 1)];
-                for ((dx, dy), wt) in offsets.iter().zip(weights) {
-                    let (xt, yt) = (x0 + dx, y0 + dy);
-                    if xt < 0 || yt < 0 || xt as usize >= sw || yt as usize >= sh {
+    let w_min = W_EPSILON * m.row(2).abs().sum();
+    let row_len = g.dst_width * C;
+    {
+        for i0 in (0..g.dst_width).step_by(STRIP) {
+            let i1 = (i0 + STRIP).min(g.dst_width);
+            for (r, row) in band.chunks_exact_mut(row_len).enumerate() {
+                let jf = (band_index * BAND + r) as f64;
+                // Homogeneous pre-image of (0, j): the row start; each step in x adds column 0.
+                let bx = m[(0, 1)] * jf + m[(0, 2)];
+                let by = m[(1, 1)] * jf + m[(1, 2)];
+                let bw = m[(2, 1)] * jf + m[(2, 2)];
+                for (i, px) in (i0..i1).zip(row[i0 * C..i1 * C].chunks_exact_mut(C)) {
+                    let fi = i as f64;
+                    let w = m[(2, 0)] * fi + bw;
+                    // NaN-safe: a NaN fails every comparison.
+                    let in_front = w > w_min;
+                    if !in_front {
+                        px.fill(T::default());
                         continue;
                     }
-                    let t = (yt as usize) * stride + (xt as usize) * C;
-                    let s = &src[t..t + C];
-                    for c in 0..C {
-                        acc[c] += wt * s[c].to_f32();
+                    let inv_w = 1.0 / w;
+                    let x = (m[(0, 0)] * fi + bx) * inv_w;
+                    let y = (m[(1, 0)] * fi + by) * inv_w;
+                    let inside = x > -1.0 && x < swf && y > -1.0 && y < shf;
+                    if !inside {
+                        px.fill(T::default());
+                        continue;
+                    }
+                    // floor without a libm call: x + 1 > 0, so truncation is floor.
+                    let (x0, y0) = ((x + 1.0) as isize - 1, (y + 1.0) as isize - 1);
+                    let (fx, fy) = ((x - x0 as f64) as f32, (y - y0 as f64) as f32);
+                    if x0 >= 0 && y0 >= 0 && (x0 as usize) + 1 < sw && (y0 as usize) + 1 < sh {
+                        // All four taps inside (the common case): two 2-pixel runs, separable lerp.
+                        let base = (y0 as usize) * stride + (x0 as usize) * C;
+                        let top = &src[base..base + 2 * C];
+                        let bottom = &src[base + stride..base + stride + 2 * C];
+                        for c in 0..C {
+                            let (p00, p10) = (top[c].to_f32(), top[C + c].to_f32());
+                            let (p01, p11) = (bottom[c].to_f32(), bottom[C + c].to_f32());
+                            let t = p00 + fx * (p10 - p00);
+                            let b = p01 + fx * (p11 - p01);
+                            px[c] = T::from_f32(t + fy * (b - t));
+                        }
+                    } else {
+                        // Near the border: taps outside the input contribute the fill value 0.
+                        let weights = [
+                            (1.0 - fx) * (1.0 - fy),
+                            fx * (1.0 - fy),
+                            (1.0 - fx) * fy,
+                            fx * fy,
+                        ];
+                        let offsets = [(0, 0), (1, 0), (0, 1), (1, 1)];
+                        let mut acc = [0.0f32; C];
+                        for ((dx, dy), wt) in offsets.iter().zip(weights) {
+                            let (xt, yt) = (x0 + dx, y0 + dy);
+                            if xt < 0 || yt < 0 || xt as usize >= sw || yt as usize >= sh {
+                                continue;
+                            }
+                            let t = (yt as usize) * stride + (xt as usize) * C;
+                            let s = &src[t..t + C];
+                            for c in 0..C {
+                                acc[c] += wt * s[c].to_f32();
+                            }
+                        }
+                        for c in 0..C {
+                            px[c] = T::from_f32(acc[c]);
+                        }
                     }
                 }
-            }
-            for c in 0..C {
-                px[c] = T::from_f32(acc[c]);
             }
         }
     }
@@ -342,6 +373,24 @@ mod tests {
         )
         .unwrap();
         assert_eq!(out.into_rgb8(), img);
+    }
+
+    #[test]
+    fn integer_shift_across_tiles_and_bands() {
+        // Larger than one tile (STRIP columns × BAND rows) in both directions.
+        let img = gradient(300, 70);
+        let h = Homography::from_rows([[1.0, 0.0, 3.0], [0.0, 1.0, 2.0], [0.0, 0.0, 1.0]]).unwrap();
+        let out = warp_image(&DynamicImage::ImageRgb8(img.clone()), &h, 301, 71)
+            .unwrap()
+            .into_rgb8();
+        for (x, y, p) in out.enumerate_pixels() {
+            let expect = if x >= 3 && y >= 2 && x - 3 < 300 && y - 2 < 70 {
+                img.get_pixel(x - 3, y - 2).0
+            } else {
+                [0, 0, 0]
+            };
+            assert_eq!(p.0, expect, "pixel ({x}, {y})");
+        }
     }
 
     #[test]

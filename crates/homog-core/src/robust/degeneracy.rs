@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 use crate::types::Point2;
 
 /// Distance from the dominant line, in thresholds, beyond which an inlier counts as off it.
-pub const OFF_LINE_FACTOR: f64 = 3.0;
+pub const OFF_LINE_FACTOR: f64 = 1.0;
 /// `σ8/σ1` below which the consensus set is declared degenerate.
 pub const CONDITIONING_TOLERANCE: f64 = 1e-6;
 /// RMS spread (in thresholds) below which the consensus set is too concentrated.
@@ -55,7 +55,8 @@ fn tls_line(pts: &[Point2], keep: impl Fn(usize) -> bool) -> Option<(Point2, [f6
 /// Inliers farther than `tol` from the dominant line of `pts` (after one re-fit on the near
 /// points).
 pub(crate) fn off_line_count(pts: &[Point2], tol: f64) -> usize {
-    let dist = |c: Point2, nrm: [f64; 2], p: &Point2| ((p.x - c.x) * nrm[0] + (p.y - c.y) * nrm[1]).abs();
+    let dist =
+        |c: Point2, nrm: [f64; 2], p: &Point2| ((p.x - c.x) * nrm[0] + (p.y - c.y) * nrm[1]).abs();
     let Some((c, nrm)) = tls_line(pts, |_| true) else {
         return 0;
     };
@@ -69,16 +70,17 @@ pub(crate) fn all_collinear(pts: &[Point2], rel: f64) -> bool {
     let Some((c, nrm)) = tls_line(pts, |_| true) else {
         return true;
     };
-    let extent = pts
-        .iter()
-        .map(|p| (p - c).norm())
-        .fold(0.0f64, f64::max);
+    let extent = pts.iter().map(|p| (p - c).norm()).fold(0.0f64, f64::max);
     pts.iter()
         .all(|p| ((p.x - c.x) * nrm[0] + (p.y - c.y) * nrm[1]).abs() <= rel * extent)
 }
 
 /// Assess the destination inliers and the DLT eigenvalues (ascending, σᵢ²) of the consensus set.
-pub(crate) fn assess(dst_inliers: &[Point2], eigenvalues: &[f64; 9], threshold: f64) -> Result<Degeneracy> {
+pub(crate) fn assess(
+    dst_inliers: &[Point2],
+    eigenvalues: &[f64; 9],
+    threshold: f64,
+) -> Result<Degeneracy> {
     let n = dst_inliers.len();
     let off = off_line_count(dst_inliers, OFF_LINE_FACTOR * threshold);
     let c = dst_inliers
@@ -129,8 +131,14 @@ mod tests {
 
     #[test]
     fn near_collinear_set_has_off_line_points() {
-        let mut pts: Vec<Point2> = (0..197).map(|i| Point2::new(5.0 * i as f64, 2.0 * i as f64 + 10.0)).collect();
-        pts.extend([Point2::new(100.0, 300.0), Point2::new(600.0, 50.0), Point2::new(900.0, 700.0)]);
+        let mut pts: Vec<Point2> = (0..197)
+            .map(|i| Point2::new(5.0 * i as f64, 2.0 * i as f64 + 10.0))
+            .collect();
+        pts.extend([
+            Point2::new(100.0, 300.0),
+            Point2::new(600.0, 50.0),
+            Point2::new(900.0, 700.0),
+        ]);
         assert_eq!(off_line_count(&pts, 9.0), 3);
         assert!(!all_collinear(&pts, 1e-9));
         assert!(all_collinear(&pts[..197], 1e-9));

@@ -26,8 +26,6 @@ pub(crate) struct LoopConfig {
 #[derive(Debug, Clone)]
 pub(crate) struct LoopResult {
     pub h: Option<[f64; 9]>,
-    pub cost: f64,
-    pub num_inliers: usize,
     pub iterations: usize,
     pub draws: usize,
     pub lo_runs: usize,
@@ -46,7 +44,7 @@ pub(crate) fn run<S: Scorer, Smp: Sampler>(
     let mut sprt = Sprt::new();
     let mut best_h: Option<[f64; 9]> = None;
     let mut best_cost = f64::INFINITY;
-    let mut best_inliers = 0usize;
+    let mut best_inliers;
     let (mut iterations, mut draws, mut lo_runs) = (0usize, 0usize, 0usize);
     let mut cap = cfg.max_iterations;
     let mut idx = [0usize; 4];
@@ -87,7 +85,7 @@ pub(crate) fn run<S: Scorer, Smp: Sampler>(
                     let mut cur = h;
                     for _ in 0..LO_MAX_STEPS {
                         scratch.eval(cfg.isa, &cur, d);
-                        let Some(r) = refit(d, &scratch.r2, scorer, &mut scratch.mask) else {
+                        let Some(r) = refit(d, &scratch.r2, scorer, &mut scratch.mask, &cur, false) else {
                             break;
                         };
                         match score(cfg.isa, &r.h, d, scorer, best_cost, None) {
@@ -109,8 +107,6 @@ pub(crate) fn run<S: Scorer, Smp: Sampler>(
     };
     LoopResult {
         h: best_h,
-        cost: best_cost,
-        num_inliers: best_inliers,
         iterations,
         draws,
         lo_runs,

@@ -15,20 +15,67 @@ use super::sprt::Sprt;
 
 /// Points per block: residuals are computed a block at a time (vectorised), then the SPRT and
 /// the bail are checked once per block.
-pub(crate) const BLOCK: usize = 32;
+pub(crate) const BLOCK: usize = 64;
 
-/// Correspondences as structure of arrays (Hartley-normalised inside the loop).
+/// Correspondences as structure of arrays (the loop keeps them Hartley-normalised).
 #[derive(Debug, Clone, Default)]
-pub(crate) struct SoaData {
+pub struct SoaData {
+    /// Source x.
     pub x: Vec<f64>,
+    /// Source y.
     pub y: Vec<f64>,
+    /// Destination x.
     pub u: Vec<f64>,
+    /// Destination y.
     pub v: Vec<f64>,
 }
 
 impl SoaData {
+    /// Copy correspondences into structure-of-arrays form (no normalisation).
+    ///
+    /// ```
+    /// use homog_core::{robust::SoaData, Point2};
+    /// let d = SoaData::from_points(&[Point2::new(1.0, 2.0)], &[Point2::new(3.0, 4.0)]);
+    /// assert_eq!((d.x[0], d.v[0], d.len()), (1.0, 4.0, 1));
+    /// ```
+    pub fn from_points(src: &[crate::Point2], dst: &[crate::Point2]) -> Self {
+        SoaData {
+            x: src.iter().map(|p| p.x).collect(),
+            y: src.iter().map(|p| p.y).collect(),
+            u: dst.iter().map(|p| p.x).collect(),
+            v: dst.iter().map(|p| p.y).collect(),
+        }
+    }
+
+    /// Number of correspondences.
     pub fn len(&self) -> usize {
         self.x.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+}
+
+/// Full MSAC score of one hypothesis (row-major H, no SPRT, no bail): `(cost, inliers)` on
+/// the chosen kernel. The robust loop's inner kernel, exposed for benchmarks and tests.
+///
+/// ```
+/// use homog_core::{robust::{msac_score, Isa, SoaData}, Point2};
+/// let d = SoaData::from_points(&[Point2::new(0.0, 0.0), Point2::new(1.0, 1.0)], &[Point2::new(0.0, 0.0), Point2::new(5.0, 1.0)]);
+/// let id = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+/// assert_eq!(msac_score(Isa::Baseline, &id, &d, 9.0), (9.0, 1));
+/// ```
+pub fn msac_score(isa: Isa, h: &[f64; 9], d: &SoaData, threshold_sq: f64) -> (f64, usize) {
+    let isa = if isa == Isa::Avx2Fma && Isa::detect() != Isa::Avx2Fma {
+        Isa::Baseline
+    } else {
+        isa
+    };
+    match score(isa, h, d, super::scorer::MsacScorer { threshold_sq }, f64::INFINITY, None) {
+        Outcome::Scored { cost, inliers } => (cost, inliers),
+        _ => (f64::INFINITY, 0),
     }
 }
 
@@ -89,7 +136,14 @@ fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
 }
 
 #[inline(always)]
-fn residuals_impl<const FMA: bool>(h: &[f64; 9], x: &[f64], y: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
+fn residuals_impl<const FMA: bool>(
+    h: &[f64; 9],
+    x: &[f64],
+    y: &[f64],
+    u: &[f64],
+    v: &[f64],
+    out: &mut [f64],
+) {
     let n = out.len();
     let (x, y, u, v) = (&x[..n], &y[..n], &u[..n], &v[..n]);
     for j in 0..n {
@@ -99,6 +153,31 @@ fn residuals_impl<const FMA: bool>(h: &[f64; 9], x: &[f64], y: &[f64], u: &[f64]
         let b = fma::<FMA>(h[3], x[j], fma::<FMA>(h[4], y[j], h[5])) * iw - v[j];
         out[j] = fma::<FMA>(a, a, b * b);
     }
+}
+
+/// Lanes of the partial sums: a single running float sum is a serial dependency chain that
+/// LLVM may not reorder, so the block is summed in `LANES` independent accumulators.
+const LANES: usize = 8;
+
+#[inline(always)]
+fn block_cost<S: Scorer>(buf: &[f64], scorer: S, t2: f64) -> (f64, usize) {
+    let mut acc = [0.0f64; LANES];
+    let mut cnt = [0u64; LANES];
+    let chunks = buf.chunks_exact(LANES);
+    let tail = chunks.remainder();
+    for ch in chunks {
+        for l in 0..LANES {
+            acc[l] += scorer.cost(ch[l]);
+            cnt[l] += u64::from(ch[l] < t2);
+        }
+    }
+    let mut c: f64 = acc.iter().sum();
+    let mut k: u64 = cnt.iter().sum();
+    for &r2 in tail {
+        c += scorer.cost(r2);
+        k += u64::from(r2 < t2);
+    }
+    (c, k as usize)
 }
 
 #[inline(always)]
@@ -125,12 +204,7 @@ fn score_impl<S: Scorer, const FMA: bool>(
             &d.v[start..end],
             &mut buf[..len],
         );
-        let mut c = 0.0;
-        let mut k = 0usize;
-        for &r2 in &buf[..len] {
-            c += scorer.cost(r2);
-            k += usize::from(r2 < t2);
-        }
+        let (c, k) = block_cost(&buf[..len], scorer, t2);
         cost += c;
         inliers += k;
         if let Some(s) = sprt {
@@ -152,7 +226,13 @@ fn score_impl<S: Scorer, const FMA: bool>(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn score_avx2<S: Scorer>(h: &[f64; 9], d: &SoaData, scorer: S, best: f64, sprt: Option<&Sprt>) -> Outcome {
+fn score_avx2<S: Scorer>(
+    h: &[f64; 9],
+    d: &SoaData,
+    scorer: S,
+    best: f64,
+    sprt: Option<&Sprt>,
+) -> Outcome {
     score_impl::<S, true>(h, d, scorer, best, sprt)
 }
 
@@ -164,7 +244,14 @@ fn residuals_avx2(h: &[f64; 9], d: &SoaData, out: &mut [f64]) {
 
 /// Score one hypothesis (row-major H in the data's frame).
 #[inline]
-pub(crate) fn score<S: Scorer>(isa: Isa, h: &[f64; 9], d: &SoaData, scorer: S, best: f64, sprt: Option<&Sprt>) -> Outcome {
+pub(crate) fn score<S: Scorer>(
+    isa: Isa,
+    h: &[f64; 9],
+    d: &SoaData,
+    scorer: S,
+    best: f64,
+    sprt: Option<&Sprt>,
+) -> Outcome {
     match isa {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection of AVX2 and FMA.
@@ -203,7 +290,16 @@ mod tests {
         let a = score_impl::<MsacScorer, false>(&h, &d, s, f64::INFINITY, None);
         let b = score(Isa::detect(), &h, &d, s, f64::INFINITY, None);
         match (a, b) {
-            (Outcome::Scored { cost: ca, inliers: ia }, Outcome::Scored { cost: cb, inliers: ib }) => {
+            (
+                Outcome::Scored {
+                    cost: ca,
+                    inliers: ia,
+                },
+                Outcome::Scored {
+                    cost: cb,
+                    inliers: ib,
+                },
+            ) => {
                 assert_eq!(ia, ib);
                 assert!((ca - cb).abs() < 1e-9 * ca.max(1.0));
             }

@@ -9,7 +9,7 @@ use super::kernel::{residuals, Isa, SoaData};
 use super::scorer::Scorer;
 
 /// How many refits one LO run may chain while each improves the cost.
-pub const LO_MAX_STEPS: usize = 3;
+pub const LO_MAX_STEPS: usize = 1;
 /// Rounds of the final polish (refit until the inlier set is unchanged, at most this many).
 pub const POLISH_MAX_ROUNDS: usize = 4;
 
@@ -23,9 +23,21 @@ pub(crate) struct Refit {
 
 /// Refit on the points whose weight (from the scorer, at squared residual `r2[i]`) is positive.
 /// Returns the refit and the inlier mask it was fitted on is written to `mask`.
-pub(crate) fn refit<S: Scorer>(d: &SoaData, r2: &[f64], scorer: S, mask: &mut [bool]) -> Option<Refit> {
-    let mut m = SMatrix::<f64, 9, 9>::zeros();
+pub(crate) fn refit<S: Scorer>(
+    d: &SoaData,
+    r2: &[f64],
+    scorer: S,
+    mask: &mut [bool],
+    warm: &[f64; 9],
+    want_eigenvalues: bool,
+) -> Option<Refit> {
+    // The design rows a = (0, −p, v·p), b = (p, 0, −u·p) with p = (x, y, 1) give a normal
+    // matrix built from four weighted 3×3 moment sums of ppᵀ (6 unique entries each):
+    // S0 = Σw·ppᵀ, Su = Σw·u·ppᵀ, Sv = Σw·v·ppᵀ, Sr = Σw·(u² + v²)·ppᵀ, so
+    // M = [[S0, 0, −Su], [0, S0, −Sv], [−Su, −Sv, Sr]] — 24 accumulators per point instead of
+    // the 90 products of the dense outer products.
     let t2 = scorer.threshold_sq();
+    let mut acc = [[0.0f64; 6]; 4];
     let mut count = 0usize;
     for i in 0..d.len() {
         let inl = r2[i] < t2;
@@ -39,21 +51,37 @@ pub(crate) fn refit<S: Scorer>(d: &SoaData, r2: &[f64], scorer: S, mask: &mut [b
         }
         count += 1;
         let (x, y, u, v) = (d.x[i], d.y[i], d.u[i], d.v[i]);
-        let a = [0.0, 0.0, 0.0, -x, -y, -1.0, v * x, v * y, v];
-        let b = [x, y, 1.0, 0.0, 0.0, 0.0, -u * x, -u * y, -u];
-        for r in 0..9 {
-            let (ar, br) = (a[r] * w, b[r] * w);
-            for c in r..9 {
-                m[(r, c)] += ar * a[c] + br * b[c];
+        let pp = [x * x, x * y, x, y * y, y, 1.0];
+        let f = [w, w * u, w * v, w * (u * u + v * v)];
+        for (a, fk) in acc.iter_mut().zip(f) {
+            for (e, q) in a.iter_mut().zip(pp) {
+                *e += fk * q;
             }
         }
     }
     if count < 4 {
         return None;
     }
-    for r in 0..9 {
-        for c in 0..r {
-            m[(r, c)] = m[(c, r)];
+    let sym = |a: &[f64; 6]| [[a[0], a[1], a[2]], [a[1], a[3], a[4]], [a[2], a[4], a[5]]];
+    let (s0, su, sv, sr) = (sym(&acc[0]), sym(&acc[1]), sym(&acc[2]), sym(&acc[3]));
+    let mut m = SMatrix::<f64, 9, 9>::zeros();
+    for r in 0..3 {
+        for c in 0..3 {
+            m[(r, c)] = s0[r][c];
+            m[(3 + r, 3 + c)] = s0[r][c];
+            m[(r, 6 + c)] = -su[r][c];
+            m[(6 + c, r)] = -su[r][c];
+            m[(3 + r, 6 + c)] = -sv[r][c];
+            m[(6 + c, 3 + r)] = -sv[r][c];
+            m[(6 + r, 6 + c)] = sr[r][c];
+        }
+    }
+    if !want_eigenvalues {
+        if let Some(h) = inverse_iteration(&m, warm) {
+            return Some(Refit {
+                h,
+                eigenvalues: [0.0; 9],
+            });
         }
     }
     let eig = SymmetricEigen::new(m);
@@ -68,6 +96,30 @@ pub(crate) fn refit<S: Scorer>(d: &SoaData, r2: &[f64], scorer: S, mask: &mut [b
         h,
         eigenvalues: std::array::from_fn(|i| eig.eigenvalues[order[i]].max(0.0)),
     })
+}
+
+/// Smallest eigenvector of the PSD normal matrix by inverse iteration warm-started at the
+/// current model (3 Cholesky solves, ≈ 6× cheaper than a full eigen-decomposition; FLOOR.md
+/// measured the same H to 1e-13). `None` if the shifted matrix is not positive definite.
+fn inverse_iteration(m: &SMatrix<f64, 9, 9>, warm: &[f64; 9]) -> Option<[f64; 9]> {
+    let shift = 1e-13 * m.trace().max(f64::MIN_POSITIVE);
+    let shifted = m + SMatrix::<f64, 9, 9>::identity() * shift;
+    let chol = shifted.cholesky()?;
+    let mut x = nalgebra::SVector::<f64, 9>::from_column_slice(warm);
+    let nrm = x.norm();
+    if !(nrm > 0.0) {
+        return None;
+    }
+    x /= nrm;
+    for _ in 0..3 {
+        x = chol.solve(&x);
+        let nrm = x.norm();
+        if !(nrm > 0.0 && nrm.is_finite()) {
+            return None;
+        }
+        x /= nrm;
+    }
+    Some(std::array::from_fn(|i| x[i]))
 }
 
 /// Scratch buffers of the LO and polish steps, allocated once per run.

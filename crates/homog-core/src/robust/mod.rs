@@ -29,8 +29,7 @@ mod termination;
 
 pub(crate) use degeneracy::{all_collinear, assess};
 pub(crate) use driver::{run, LoopConfig};
-pub(crate) use kernel::SoaData;
-pub use kernel::Isa;
+pub use kernel::{msac_score, Isa, SoaData};
 pub(crate) use local_opt::{refit, LoScratch, POLISH_MAX_ROUNDS};
 pub use options::{
     RobustMethod, RobustOptions, DEFAULT_CONFIDENCE, DEFAULT_DRAWS_PER_ITERATION,

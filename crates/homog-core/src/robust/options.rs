@@ -71,7 +71,9 @@ impl std::str::FromStr for RobustMethod {
             .find(|m| m.as_str() == s)
             .ok_or_else(|| Error::InvalidOption {
                 name: "method",
-                reason: format!("unknown method {s:?} (expected ransac, msac, magsac or lo-ransac)"),
+                reason: format!(
+                    "unknown method {s:?} (expected ransac, msac, magsac or lo-ransac)"
+                ),
             })
     }
 }

@@ -33,7 +33,7 @@ impl StopReason {
 /// reported as [`crate::Error::Degenerate`]; these are the numbers of one that passed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Degeneracy {
-    /// Inliers farther than `3 × threshold` from the inliers' dominant line (destination image).
+    /// Inliers farther than `threshold` from the inliers' dominant line (destination image).
     /// At least 2 are needed to fix a homography.
     pub off_line_inliers: usize,
     /// `σ8 / σ1` of the inliers' normalised DLT design matrix (0 = rank deficient).

@@ -56,8 +56,12 @@ pub struct MsacScorer {
 impl Scorer for MsacScorer {
     #[inline(always)]
     fn cost(&self, r2: f64) -> f64 {
-        // `min` returns t² when r2 is NaN.
-        r2.min(self.threshold_sq)
+        // a plain select (one `vminpd`); NaN fails the comparison and costs t².
+        if r2 < self.threshold_sq {
+            r2
+        } else {
+            self.threshold_sq
+        }
     }
     #[inline(always)]
     fn threshold_sq(&self) -> f64 {

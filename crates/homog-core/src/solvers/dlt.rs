@@ -56,7 +56,11 @@ pub enum DltBackend {
 /// let line: Vec<Point2> = (0..20).map(|i| Point2::new(i as f64, 2.0 * i as f64)).collect();
 /// assert!(homography_dlt(&line, &dst, None).is_err());
 /// ```
-pub fn homography_dlt(src: &[Point2], dst: &[Point2], weights: Option<&[f64]>) -> Result<Homography> {
+pub fn homography_dlt(
+    src: &[Point2],
+    dst: &[Point2],
+    weights: Option<&[f64]>,
+) -> Result<Homography> {
     homography_dlt_with(src, dst, weights, DltBackend::Auto)
 }
 
@@ -125,8 +129,28 @@ pub(crate) fn dlt_diagnostics(
 fn rows(s: Point2, d: Point2, sw: f64) -> [[f64; 9]; 2] {
     let (x, y, u, v) = (s.x, s.y, d.x, d.y);
     [
-        [0.0, 0.0, 0.0, -x * sw, -y * sw, -sw, v * x * sw, v * y * sw, v * sw],
-        [x * sw, y * sw, sw, 0.0, 0.0, 0.0, -u * x * sw, -u * y * sw, -u * sw],
+        [
+            0.0,
+            0.0,
+            0.0,
+            -x * sw,
+            -y * sw,
+            -sw,
+            v * x * sw,
+            v * y * sw,
+            v * sw,
+        ],
+        [
+            x * sw,
+            y * sw,
+            sw,
+            0.0,
+            0.0,
+            0.0,
+            -u * x * sw,
+            -u * y * sw,
+            -u * sw,
+        ],
     ]
 }
 
@@ -228,7 +252,12 @@ mod tests {
         let h = Homography::from_rows([[0.9, 0.1, 20.0], [-0.05, 1.1, 5.0], [2e-4, -1e-4, 1.0]])
             .unwrap();
         let src: Vec<Point2> = (0..n)
-            .map(|i| Point2::new((i * 7919 % 1280) as f64, (i * 104729 % 720) as f64))
+            .map(|i| {
+                Point2::new(
+                    (i * 7919 % 1280) as f64,
+                    ((i * i * 31 + 7 * i + 3) % 720) as f64,
+                )
+            })
             .collect();
         let dst = src.iter().map(|p| h.map(*p)).collect();
         (src, dst)

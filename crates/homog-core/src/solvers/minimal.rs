@@ -83,7 +83,12 @@ fn triplets(p: &[[f64; 2]; 4]) -> [f64; 4] {
 }
 
 #[inline(always)]
-fn checks(ls: &[f64; 4], ms: &[f64; 4], s: &[[f64; 2]; 4], d: &[[f64; 2]; 4]) -> Result<(), SampleRejection> {
+fn checks(
+    ls: &[f64; 4],
+    ms: &[f64; 4],
+    s: &[[f64; 2]; 4],
+    d: &[[f64; 2]; 4],
+) -> Result<(), SampleRejection> {
     let ts = COLLINEAR_TOLERANCE * diag_sq(s);
     let td = COLLINEAR_TOLERANCE * diag_sq(d);
     // `!(x > t)` also rejects NaN.

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The whole test suite: Rust (unit, doc, integration, CLI), then the Python package in a fresh
+# venv, then a smoke run of every criterion bench. Run from anywhere.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== cargo test --workspace"
+cargo test --workspace
+
+echo "== python: venv + pip install .[test] + pytest"
+PY=${PYTHON:-python3}
+"$PY" -m venv .venv
+.venv/bin/python -m pip install -q --upgrade pip
+.venv/bin/python -m pip install -q ".[test]"
+.venv/bin/python -m pytest -q tests/python
+
+echo "== cargo test --benches (each bench once, as a smoke test)"
+cargo test --benches

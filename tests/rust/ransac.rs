@@ -1,0 +1,278 @@
+//! The robust estimator: accuracy sweep, determinism, degeneracy, PROSAC, errors.
+
+use crate::common::grid_error;
+use homog_core::synth::Problem;
+use homog_core::{
+    estimate_homography, homography_dlt, Error, Homography, Point2, RobustMethod, RobustOptions,
+    StopReason,
+};
+
+fn oracle(p: &Problem) -> f64 {
+    let (s, d): (Vec<Point2>, Vec<Point2>) = (0..p.src.len())
+        .filter(|&i| p.is_inlier[i])
+        .map(|i| (p.src[i], p.dst[i]))
+        .unzip();
+    p.error_to_truth(&homography_dlt(&s, &d, None).unwrap())
+}
+
+#[test]
+fn accuracy_sweep_over_inlier_ratio_and_method() {
+    for method in RobustMethod::ALL {
+        for (k, outliers) in [0.0, 0.3, 0.5, 0.7].into_iter().enumerate() {
+            let p = Problem::generate(300, outliers, 1.0, 10 + k as u64);
+            let opts = RobustOptions {
+                method,
+                ..Default::default()
+            };
+            let r = estimate_homography(&p.src, &p.dst, &opts).unwrap();
+            let e = p.error_to_truth(&r.h);
+            assert!(
+                e < 3.0 * oracle(&p) + 0.2,
+                "{method} at {outliers}: e_gt {e} vs oracle {}",
+                oracle(&p)
+            );
+            // every mask inlier is within the threshold; ≥ 90 % of true inliers recovered
+            for i in 0..p.src.len() {
+                if r.inliers[i] {
+                    assert!(r.h.transfer_error(p.src[i], p.dst[i]) < 3.0 * 1.001);
+                }
+            }
+            let true_in = p.is_inlier.iter().filter(|b| **b).count();
+            let found = (0..p.src.len())
+                .filter(|&i| r.inliers[i] && p.is_inlier[i])
+                .count();
+            assert!(
+                found as f64 >= 0.9 * true_in as f64,
+                "{method} {outliers}: {found}/{true_in}"
+            );
+            assert_eq!(r.num_inliers, r.inliers.iter().filter(|b| **b).count());
+        }
+    }
+}
+
+#[test]
+fn lo_ransac_reaches_oracle_accuracy() {
+    // Mean over seeds: the per-seed ratio fluctuates by ±15 % because the oracle also uses the
+    // ~1 % of true inliers whose noise exceeds the threshold, which no robust method can see.
+    let (mut ours, mut best) = (0.0, 0.0);
+    for seed in 0..12 {
+        let p = Problem::generate(1000, 0.5, 1.0, seed);
+        let r = estimate_homography(&p.src, &p.dst, &RobustOptions::default()).unwrap();
+        ours += p.error_to_truth(&r.h);
+        best += oracle(&p);
+    }
+    assert!(ours / best < 1.10, "mean e_gt / oracle = {}", ours / best);
+}
+
+#[test]
+fn eighty_percent_outliers_do_not_fail() {
+    for seed in 0..5 {
+        let p = Problem::generate(1000, 0.8, 1.0, 100 + seed);
+        let r = estimate_homography(&p.src, &p.dst, &RobustOptions::default()).unwrap();
+        assert!(p.error_to_truth(&r.h) < 1.0, "seed {seed}");
+    }
+}
+
+#[test]
+fn same_seed_same_report_other_seed_other_samples() {
+    let p = Problem::generate(500, 0.6, 1.0, 3);
+    let a = estimate_homography(&p.src, &p.dst, &RobustOptions::default()).unwrap();
+    let b = estimate_homography(&p.src, &p.dst, &RobustOptions::default()).unwrap();
+    assert_eq!(a, b);
+    let runs: Vec<_> = (1..6)
+        .map(|seed| {
+            estimate_homography(
+                &p.src,
+                &p.dst,
+                &RobustOptions {
+                    seed,
+                    ..Default::default()
+                },
+            )
+            .unwrap()
+        })
+        .collect();
+    assert!(runs
+        .iter()
+        .any(|r| r.iterations != a.iterations || r.sample_draws != a.sample_draws));
+}
+
+fn line_points(n: usize) -> Vec<Point2> {
+    (0..n)
+        .map(|i| Point2::new(20.0 + 6.0 * i as f64, 700.0 - 1.5 * i as f64))
+        .collect()
+}
+
+#[test]
+fn near_collinear_but_sufficient_gives_the_right_h() {
+    // 197 exact points on a line (the touchline) + 3 off it
+    let truth = Homography::from_rows([[0.8, -0.2, 300.0], [0.05, 0.3, 100.0], [1e-4, -6e-4, 1.0]])
+        .unwrap();
+    let mut src = line_points(197);
+    src.extend([
+        Point2::new(300.0, 100.0),
+        Point2::new(900.0, 250.0),
+        Point2::new(600.0, 400.0),
+    ]);
+    let dst: Vec<Point2> = src.iter().map(|p| truth.map(*p)).collect();
+    let r = estimate_homography(&src, &dst, &RobustOptions::default()).unwrap();
+    assert!(
+        grid_error(&r.h, &truth) < 1e-6,
+        "grid error {}",
+        grid_error(&r.h, &truth)
+    );
+    assert_eq!(r.num_inliers, 200);
+    assert!(r.degeneracy.off_line_inliers >= 2);
+}
+
+#[test]
+fn all_on_one_line_is_degenerate() {
+    let src = line_points(200);
+    let dst: Vec<Point2> = src
+        .iter()
+        .map(|p| Point2::new(p.x * 0.5 + 3.0, p.y * 0.7 - 2.0))
+        .collect();
+    let e = estimate_homography(&src, &dst, &RobustOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::Degenerate { .. }), "{e}");
+    // with noise the samples pass the checks, but the consensus set is still one line
+    let mut rng = homog_core::robust::Rng::new(4);
+    let noisy: Vec<Point2> = dst
+        .iter()
+        .map(|p| {
+            Point2::new(
+                p.x + (rng.below(1000) as f64 / 1000.0 - 0.5),
+                p.y + (rng.below(1000) as f64 / 1000.0 - 0.5),
+            )
+        })
+        .collect();
+    let src_noisy: Vec<Point2> = src
+        .iter()
+        .enumerate()
+        .map(|(i, p)| Point2::new(p.x, p.y + ((i * 7) % 5) as f64 * 0.3))
+        .collect();
+    let e = estimate_homography(&src_noisy, &noisy, &RobustOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::Degenerate { .. }), "{e}");
+}
+
+#[test]
+fn half_on_a_line_half_spread_gives_the_right_h() {
+    let truth =
+        Homography::from_rows([[0.9, 0.1, 50.0], [-0.05, 1.1, 20.0], [2e-4, 1e-4, 1.0]]).unwrap();
+    let mut src = line_points(100);
+    let mut rng = homog_core::robust::Rng::new(8);
+    for _ in 0..100 {
+        src.push(Point2::new(
+            rng.below(1280) as f64 + 0.25,
+            rng.below(720) as f64 + 0.5,
+        ));
+    }
+    let dst: Vec<Point2> = src.iter().map(|p| truth.map(*p)).collect();
+    let r = estimate_homography(&src, &dst, &RobustOptions::default()).unwrap();
+    assert!(grid_error(&r.h, &truth) < 1e-6);
+}
+
+#[test]
+fn prosac_solves_five_percent_inliers() {
+    let p = Problem::generate(2000, 0.95, 1.0, 21);
+    let mut rng = homog_core::robust::Rng::new(5);
+    // quality correlated with being an inlier, as a ratio test gives
+    let quality: Vec<f64> = p
+        .is_inlier
+        .iter()
+        .map(|&inl| rng.below(1000) as f64 / 1000.0 + if inl { 0.5 } else { 0.0 })
+        .collect();
+    let opts = RobustOptions {
+        quality: Some(&quality),
+        ..Default::default()
+    };
+    let r = estimate_homography(&p.src, &p.dst, &opts).unwrap();
+    assert!(
+        p.error_to_truth(&r.h) < 1.5,
+        "e_gt {}",
+        p.error_to_truth(&r.h)
+    );
+    // without the quality order, 10 000 hypotheses are not enough at 5 %
+    let plain = estimate_homography(&p.src, &p.dst, &RobustOptions::default());
+    if let Ok(r) = plain {
+        assert_eq!(r.stop_reason, StopReason::MaxIterations);
+    }
+}
+
+#[test]
+fn pure_noise_has_no_consensus() {
+    let mut rng = homog_core::robust::Rng::new(77);
+    let mut pt = || {
+        Point2::new(
+            rng.below(1_000_000) as f64 / 781.0,
+            rng.below(1_000_000) as f64 / 1389.0,
+        )
+    };
+    let src: Vec<Point2> = (0..300).map(|_| pt()).collect();
+    let dst: Vec<Point2> = (0..300).map(|_| pt()).collect();
+    let e = estimate_homography(
+        &src,
+        &dst,
+        &RobustOptions {
+            threshold: 0.5,
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    assert!(e.is_no_model(), "{e}");
+}
+
+#[test]
+fn invalid_options_and_inputs_are_errors() {
+    let p = Problem::generate(50, 0.2, 1.0, 1);
+    let bad = [
+        RobustOptions {
+            threshold: 0.0,
+            ..Default::default()
+        },
+        RobustOptions {
+            threshold: f64::NAN,
+            ..Default::default()
+        },
+        RobustOptions {
+            confidence: 1.0,
+            ..Default::default()
+        },
+        RobustOptions {
+            max_iterations: 0,
+            ..Default::default()
+        },
+    ];
+    for o in bad {
+        assert!(matches!(
+            estimate_homography(&p.src, &p.dst, &o),
+            Err(Error::InvalidOption { .. })
+        ));
+    }
+    let q = vec![1.0; 10];
+    let o = RobustOptions {
+        quality: Some(&q),
+        ..Default::default()
+    };
+    assert!(matches!(
+        estimate_homography(&p.src, &p.dst, &o),
+        Err(Error::LengthMismatch {
+            what: "quality",
+            ..
+        })
+    ));
+    let mut dst = p.dst.clone();
+    dst[7].x = f64::INFINITY;
+    assert_eq!(
+        estimate_homography(&p.src, &dst, &RobustOptions::default()),
+        Err(Error::NonFinite {
+            what: "dst",
+            index: 7
+        })
+    );
+    assert!(matches!(
+        estimate_homography(&p.src[..3], &p.dst[..3], &RobustOptions::default()),
+        Err(Error::TooFewPoints { .. })
+    ));
+    let h = Homography::identity();
+    let _ = h;
+}

@@ -1,0 +1,69 @@
+//! Real data: ../shared/data/homogr (skipped when absent).
+
+use crate::common::load_homogr;
+use homog_core::{
+    estimate_homography, homography_dlt, refine_homography, Point2, RefineOptions, RobustOptions,
+};
+
+#[test]
+fn homogr_dlt_plus_refinement_on_true_inliers() {
+    let Some(pairs) = load_homogr() else {
+        eprintln!("skipped: ../shared/data/homogr not found");
+        return;
+    };
+    let mut errs = Vec::new();
+    for p in &pairs {
+        let (s, d): (Vec<Point2>, Vec<Point2>) = (0..p.x1.len())
+            .filter(|&i| p.sym_err(i) < 3.0)
+            .map(|i| (p.x1[i], p.x2[i]))
+            .unzip();
+        if s.len() < 8 {
+            continue;
+        }
+        let h = homography_dlt(&s, &d, None).unwrap();
+        let r = refine_homography(&s, &d, &h, &RefineOptions::default()).unwrap();
+        errs.push(p.validation_error(&r.h));
+    }
+    assert!(errs.len() >= 15, "{} pairs with ≥ 8 inliers", errs.len());
+    errs.sort_by(f64::total_cmp);
+    let median = errs[errs.len() / 2];
+    eprintln!(
+        "homogr DLT+LM on true inliers: median validation error {median:.3} px over {} pairs",
+        errs.len()
+    );
+    assert!(median <= 1.0, "median {median}");
+}
+
+#[test]
+fn homogr_robust_estimate_within_5px() {
+    let Some(pairs) = load_homogr() else {
+        eprintln!("skipped: ../shared/data/homogr not found");
+        return;
+    };
+    let mut errs = Vec::new();
+    for p in &pairs {
+        let r = estimate_homography(&p.x1, &p.x2, &RobustOptions::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", p.name));
+        let e = p.validation_error(&r.h);
+        eprintln!(
+            "{:>16}: {:4} matches, {:4} inliers, {:6} iterations, {:.3} px",
+            p.name,
+            p.x1.len(),
+            r.num_inliers,
+            r.iterations,
+            e
+        );
+        errs.push(e);
+    }
+    errs.sort_by(f64::total_cmp);
+    assert!(
+        errs.last().copied().unwrap_or(0.0) < 5.0,
+        "worst {:?}",
+        errs.last()
+    );
+    assert!(
+        errs[errs.len() / 2] <= 1.2,
+        "median {}",
+        errs[errs.len() / 2]
+    );
+}
