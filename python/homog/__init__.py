@@ -9,7 +9,7 @@ destination image.
 >>> import numpy as np, homog
 >>> src = np.array([[0, 0], [100, 0], [100, 100], [0, 100], [50, 50], [20, 80]], float)
 >>> r = homog.estimate_homography(src, 2 * src + 1)
->>> r.H.round(9).tolist()
+>>> (r.H.round(9) + 0.0).tolist()       # + 0.0: no -0.0 in the printout
 [[2.0, 0.0, 1.0], [0.0, 2.0, 1.0], [0.0, 0.0, 1.0]]
 
 Everything here is implemented in Rust (``homog._homog``); this file only re-exports it.

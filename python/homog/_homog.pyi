@@ -10,6 +10,33 @@ from typing import Literal, final
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+__all__ = [
+    "__version__",
+    "HomogError",
+    "DegenerateError",
+    "NoConsensusError",
+    "TooFewPointsError",
+    "LengthMismatchError",
+    "NonFiniteError",
+    "AtInfinityError",
+    "InvalidOptionError",
+    "NumericalError",
+    "homography_4pt",
+    "homography_gauss_jordan",
+    "homography_dlt",
+    "project",
+    "invert",
+    "compose",
+    "normalize",
+    "RefineResult",
+    "refine_homography",
+    "RobustResult",
+    "Degeneracy",
+    "estimate_homography",
+    "find_homography",
+    "estimate_homography_batch",
+]
+
 __version__: str
 
 _Method = Literal["ransac", "msac", "magsac", "lo-ransac"]

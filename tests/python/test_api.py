@@ -55,6 +55,17 @@ def test_point_inputs_are_accepted(kind: str) -> None:
     assert np.allclose(apply(H, SQUARE), QUAD, atol=1e-9)
 
 
+def test_unaligned_and_readonly_arrays(problem: Problem) -> None:
+    # what pickle protocol 5 (Dask) can hand over: float64 data at an odd address
+    raw = np.frombuffer(b"\0" + problem.src.tobytes(), dtype=np.float64, offset=1).reshape(-1, 2)
+    assert not raw.flags.aligned and not raw.flags.writeable
+    ref = homog.estimate_homography(problem.src, problem.dst)
+    assert homog.estimate_homography(raw, problem.dst) == ref
+    assert np.array_equal(homog.project(np.eye(3), raw), problem.src)
+    w = np.frombuffer(b"\0" + np.ones(200).tobytes(), dtype=np.float64, offset=1)
+    assert np.array_equal(homog.homography_dlt(raw, problem.dst, w), homog.homography_dlt(problem.src, problem.dst))
+
+
 def test_float32_is_converted_to_float64_exactly(problem: Problem) -> None:
     s32, d32 = problem.src.astype(np.float32), problem.dst.astype(np.float32)
     a = homog.estimate_homography(s32, d32, seed=4)

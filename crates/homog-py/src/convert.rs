@@ -1,7 +1,7 @@
 //! Python ↔ Rust conversion of points, per-point values and matrices.
 //!
-//! Inputs may be numpy arrays of any real dtype (float64 is read without a copy; float32,
-//! float16 and integers are converted to float64), in any memory order, or anything
+//! Inputs may be numpy arrays of any real dtype (aligned float64 is read without a copy;
+//! float32, float16, integers and unaligned data are converted), in any memory order, or anything
 //! `numpy.asarray` accepts (nested lists, tuples, pandas frames). Errors name the argument and
 //! are raised before homog-core is called:
 //! * `TypeError` for a dtype that is not real numbers (complex, object, strings, bool);
@@ -48,8 +48,12 @@ fn real_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, P
         })?;
         converted.cast_into::<PyUntypedArray>()?
     };
+    // Unaligned float64 (e.g. from pickle protocol 5 buffers, as Dask sends them, or
+    // `np.frombuffer` at an odd offset) cannot be viewed in place: copy it below.
     if let Ok(a) = arr.cast::<PyArrayDyn<f64>>() {
-        return Ok(a.clone());
+        if arr.is_aligned() {
+            return Ok(a.clone());
+        }
     }
     let dtype = arr.dtype();
     if !matches!(dtype.kind(), b'f' | b'i' | b'u') {

@@ -182,7 +182,7 @@ pub fn estimate_homography(
 ///     >>> import numpy as np, homog
 ///     >>> src = np.array([[0, 0], [100, 0], [100, 100], [0, 100], [50, 50], [20, 80]], float)
 ///     >>> H, mask = homog.find_homography(src, 2 * src + 1, "ransac", 3.0)
-///     >>> H.round(9).tolist(), mask.dtype, mask.shape
+///     >>> (H.round(9) + 0.0).tolist(), mask.dtype, mask.shape
 ///     ([[2.0, 0.0, 1.0], [0.0, 2.0, 1.0], [0.0, 0.0, 1.0]], dtype('uint8'), (6, 1))
 ///     >>> homog.find_homography(src, np.zeros((6, 2)))      # no model: like OpenCV
 ///     (None, None)
@@ -403,7 +403,11 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(estimate_homography, m)?)?;
     m.add_function(wrap_pyfunction!(find_homography, m)?)?;
     m.add_function(wrap_pyfunction!(estimate_homography_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(_robust_option_defaults, m)?)?;
-    m.add("_ROBUST_FIELD_NAMES", RobustOptions::FIELD_NAMES.to_vec())?;
+    // private helpers for the tests: `setattr` keeps them out of `__all__`
+    m.setattr(
+        "_robust_option_defaults",
+        wrap_pyfunction!(_robust_option_defaults, m)?,
+    )?;
+    m.setattr("_ROBUST_FIELD_NAMES", RobustOptions::FIELD_NAMES.to_vec())?;
     Ok(())
 }

@@ -67,7 +67,7 @@ type SeedForm<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
 ///     ...                                      [[0, 0], [2, 0], [2, 2], [0, 2]])
 ///     >>> H.shape, s.shape
 ///     ((3, 3), (3,))
-///     >>> homog.normalize(H).round(12).tolist()
+///     >>> (homog.normalize(H).round(12) + 0.0).tolist()
 ///     [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 1.0]]
 #[pyfunction]
 pub fn homography_gauss_jordan<'py>(
@@ -103,7 +103,7 @@ pub fn homography_gauss_jordan<'py>(
 ///     >>> import numpy as np, homog
 ///     >>> src = np.array([[0, 0], [4, 0], [4, 3], [0, 3], [2, 1]], dtype=float)
 ///     >>> H = homog.homography_dlt(src, src + [10, -5])
-///     >>> H.round(9).tolist()
+///     >>> (H.round(9) + 0.0).tolist()
 ///     [[1.0, 0.0, 10.0], [0.0, 1.0, -5.0], [0.0, 0.0, 1.0]]
 #[pyfunction]
 #[pyo3(signature = (src, dst, weights=None))]
