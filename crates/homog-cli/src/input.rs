@@ -205,6 +205,10 @@ impl<R: BufRead> Table<R> {
             if n == 0 {
                 return Ok(false);
             }
+            if self.line_no == 0 && self.buf.starts_with('\u{feff}') {
+                // A UTF-8 byte-order mark (some spreadsheet exports) is not part of the data.
+                self.buf.drain(..'\u{feff}'.len_utf8());
+            }
             self.line_no += 1;
             if !content(&self.buf).is_empty() {
                 return Ok(true);
@@ -621,6 +625,13 @@ mod tests {
         );
         let e = read_table_correspondences(table("a,b,c,d\n1,2,,4\n"), None, None).unwrap_err();
         assert_eq!(format!("{e:#}"), "t.txt:2: column \"c\": empty field");
+    }
+
+    #[test]
+    fn byte_order_mark_is_skipped() {
+        let c =
+            read_table_correspondences(table("\u{feff}1 2 3 4\n5 6 7 8\n"), None, None).unwrap();
+        assert_eq!(c.src.len(), 2);
     }
 
     #[test]

@@ -386,6 +386,12 @@ fn version() {
 fn bad_row_length_names_file_and_line() {
     let o = homog(&["solve", &data("short_row.txt")]);
     assert_error(&o, 2, "short_row.txt:17: expected 4 numbers, found 3");
+    let o = homog_stdin(&["solve"], b"# from a pipe\n1 2 3 4\n1 2 3\n");
+    assert_error(
+        &o,
+        2,
+        "homog: error: <stdin>:3: expected 4 numbers, found 3",
+    );
 }
 
 #[test]

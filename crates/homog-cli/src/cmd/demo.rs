@@ -22,6 +22,13 @@ const BOSTONLIB_MODEL: &str = include_str!("../../../../tests/data/homogr/Boston
 
 type Section = fn(&mut dyn Write) -> Result<()>;
 
+/// Said after a timing: debug builds are several times slower than release builds.
+const BUILD: &str = if cfg!(debug_assertions) {
+    " (debug build)"
+} else {
+    ""
+};
+
 /// The report's sections, in order.
 const SECTIONS: [Section; 3] = [seed_000, synthetic, real_pair];
 
@@ -106,7 +113,7 @@ fn synthetic(w: &mut dyn Write) -> Result<()> {
         opts.method,
         ratio * 100.0
     )?;
-    writeln!(w, "     time            {ms:.2} ms")?;
+    writeln!(w, "     time            {ms:.2} ms{BUILD}")?;
     writeln!(
         w,
         "     inliers         {} found, {truth} true; {hits} of the found are true",
