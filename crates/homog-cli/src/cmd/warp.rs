@@ -26,6 +26,10 @@ pub fn run(cfg: &WarpConfig) -> Result<Status> {
     if pixels > MAX_PIXELS {
         bail!("--size: {width}x{height} is {pixels} pixels, more than the limit of {MAX_PIXELS}");
     }
+    let bytes = pixels * u64::from(img.color().bytes_per_pixel());
+    if bytes > MAX_BYTES {
+        bail!("--size: a {width}x{height} output would take {bytes} bytes, more than the limit of {MAX_BYTES}");
+    }
     let out = homog_core::warp::warp_image(&img, &h, width, height)?;
     save_image(&out, &cfg.output)?;
     Ok(Status::Success)
