@@ -5,10 +5,10 @@ Convention everywhere: ``x_dst ~ H · x_src``, H a row-major (3, 3) float64 arra
 """
 
 from collections.abc import Iterable, Sequence
-from typing import Literal, final
+from typing import Any, Literal, final
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 __all__ = [
     "__version__",
@@ -21,6 +21,7 @@ __all__ = [
     "AtInfinityError",
     "InvalidOptionError",
     "NumericalError",
+    "Homography",
     "homography_4pt",
     "homography_gauss_jordan",
     "homography_dlt",
@@ -193,6 +194,33 @@ class RefineResult:
     def normalization(self) -> _NormalizationName:
         """How H's scale was fixed."""
     def __reduce__(self) -> tuple[type[RefineResult], tuple[object, ...]]: ...
+
+@final
+class Homography:
+    """A checked, normalised homography, ``x_dst ~ H · x_src`` (immutable; pickles)."""
+
+    def __new__(cls, H: ArrayLike, normalization: _NormalizationName | None = None) -> Homography: ...
+    @staticmethod
+    def from_matrix(H: ArrayLike) -> Homography:
+        """Same as ``Homography(H)``."""
+    @property
+    def H(self) -> NDArray[np.float64]:
+        """The (3, 3) float64 matrix (a new array on each access)."""
+    @property
+    def normalization(self) -> _NormalizationName:
+        """How the scale was fixed."""
+    def map(self, pts: ArrayLike) -> NDArray[np.float64]:
+        """Map (N, 2) points, as :func:`project`."""
+    def inverse(self) -> Homography:
+        """The inverse map."""
+    def compose(self, first: Homography) -> Homography:
+        """``self ∘ first``: apply ``first``, then ``self``."""
+    def __matmul__(self, first: Homography, /) -> Homography: ...
+    def __rmatmul__(self, value: Homography, /) -> Homography: ...
+    def normalized(self, how: Literal["h33", "unit"] = "h33") -> Homography:
+        """The same map at another scale."""
+    def __array__(self, dtype: DTypeLike | None = None, copy: bool | None = None) -> NDArray[Any]: ...
+    def __reduce__(self) -> tuple[type[Homography], tuple[NDArray[np.float64], str]]: ...
 
 def homography_4pt(src: ArrayLike, dst: ArrayLike) -> NDArray[np.float64]:
     """H from exactly four correspondences (closed form); (3, 3), h33 = 1."""

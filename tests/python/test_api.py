@@ -182,6 +182,36 @@ def test_normalize_falls_back_to_unit_norm_when_h33_is_zero() -> None:
     assert np.isclose(np.linalg.norm(n), 1.0)
 
 
+def test_homography_class() -> None:
+    rng = np.random.default_rng(12)
+    M = random_homography(rng)
+    h = homog.Homography(3.0 * M)
+    assert np.allclose(h.H, M, rtol=1e-12) and h.H[2, 2] == 1.0 and h.normalization == "h33"
+    assert homog.Homography.from_matrix(M) == homog.Homography(M)
+    pts = rng.uniform(0, 700, (20, 2))
+    assert np.array_equal(h.map(pts), homog.project(h.H, pts))
+    assert np.array_equal(h.inverse().H, homog.invert(h.H))
+    g = homog.Homography(random_homography(rng))
+    assert (g @ h) == g.compose(h) and np.array_equal((g @ h).H, homog.compose(g.H, h.H))
+    assert np.allclose((h.inverse() @ h).H, np.eye(3), atol=1e-9)
+    u = h.normalized("unit")
+    assert u.normalization == "unit" and np.isclose(np.linalg.norm(u.H), 1.0)
+    assert np.asarray(h).shape == (3, 3) and np.asarray(h, dtype=np.float32).dtype == np.float32
+    assert np.array_equal(homog.project(h, pts), h.map(pts))  # usable wherever an H is
+    for x in (h, u):
+        back = pickle.loads(pickle.dumps(x))
+        assert back == x and back.H.tobytes() == x.H.tobytes() and back.normalization == x.normalization
+    assert repr(h).startswith("Homography([[") and "normalization='h33'" in repr(h)
+    with pytest.raises(homog.DegenerateError):
+        homog.Homography(np.ones((3, 3)))
+    with pytest.raises(homog.NonFiniteError):
+        homog.Homography(np.full((3, 3), np.nan))
+    with pytest.raises(ValueError, match=r"H must have shape \(3, 3\)"):
+        homog.Homography(np.eye(4))
+    with pytest.raises(AttributeError):
+        h.H = np.eye(3)  # type: ignore[misc]
+
+
 def test_project_names_the_point_at_infinity() -> None:
     H = np.array([[1.0, 0, 0], [0, 1, 0], [1, 0, 1]])  # vanishing line x = -1
     with pytest.raises(homog.AtInfinityError, match="point 2 ") as info:

@@ -43,4 +43,8 @@ except homog.TooFewPointsError as err:
 except homog.HomogError:
     pass
 
+hom: homog.Homography = homog.Homography(r.H) @ homog.Homography.from_matrix(H4).inverse()
+mapped: NDArray[np.float64] = hom.normalized("unit").map(src)
+as_array: NDArray[np.float64] = homog.project(hom, src)
+
 version: str = homog.__version__

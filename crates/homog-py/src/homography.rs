@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use crate::convert;
 use crate::errors::{to_py_err, DegenerateError, InvalidOptionError};
 
-/// `H` as a homography, kept at its own scale.
+/// `H` as a homography, kept at its own scale (finite and non-singular, else an error).
 pub fn homography_arg(H: &Bound<'_, PyAny>, name: &str) -> PyResult<Homography> {
     let rows = convert::matrix3(H, name)?;
     Homography::from_matrix_unnormalized(Matrix3::from_fn(|r, c| rows[r][c])).map_err(to_py_err)
@@ -67,8 +67,7 @@ pub fn project<'py>(
 ///     [[0.5, 0.0, -2.0], [0.0, 0.5, 0.0], [0.0, 0.0, 1.0]]
 #[pyfunction]
 pub fn invert<'py>(py: Python<'py>, H: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let h = Homography::from_rows(convert::matrix3(H, "H")?).map_err(to_py_err)?;
-    let inv = h
+    let inv = homography_arg(H, "H")?
         .inverse()
         .ok_or_else(|| DegenerateError::new_err("H is numerically singular: it has no inverse"))?;
     Ok(convert::mat3(py, &inv.to_rows()))
@@ -99,8 +98,7 @@ pub fn compose<'py>(
     A: &Bound<'py, PyAny>,
     B: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let a = Homography::from_rows(convert::matrix3(A, "A")?).map_err(to_py_err)?;
-    let b = Homography::from_rows(convert::matrix3(B, "B")?).map_err(to_py_err)?;
+    let (a, b) = (homography_arg(A, "A")?, homography_arg(B, "B")?);
     Ok(convert::mat3(py, &a.compose(&b).to_rows()))
 }
 
@@ -131,16 +129,20 @@ pub fn normalize<'py>(
     H: &Bound<'py, PyAny>,
     how: String,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let target = [Normalization::H33, Normalization::UnitNorm]
+    let h = homography_arg(H, "H")?;
+    Ok(convert::mat3(py, &h.normalized(parse_how(&how)?).to_rows()))
+}
+
+/// The `how` of `normalize`: `"h33"` or `"unit"`.
+pub fn parse_how(how: &str) -> PyResult<Normalization> {
+    [Normalization::H33, Normalization::UnitNorm]
         .into_iter()
         .find(|n| n.as_str() == how)
         .ok_or_else(|| {
             InvalidOptionError::new_err(format!(
                 "invalid option `how`: expected 'h33' or 'unit', got {how:?}"
             ))
-        })?;
-    let h = homography_arg(H, "H")?;
-    Ok(convert::mat3(py, &h.normalized(target).to_rows()))
+        })
 }
 
 /// Add the functions to the module.

@@ -11,6 +11,7 @@
 //! | `solvers.rs` | `homography_4pt`, `homography_gauss_jordan`, `homography_dlt` |
 //! | `refine.rs` | `refine_homography`, `RefineResult` |
 //! | `homography.rs` | `project`, `invert`, `compose`, `normalize` |
+//! | `homography_class.rs` | `Homography` |
 //! | `robust.rs` | `estimate_homography`, `find_homography`, `estimate_homography_batch` |
 //! | `result.rs` | `RobustResult`, `Degeneracy` |
 
@@ -19,6 +20,7 @@ use pyo3::prelude::*;
 mod convert;
 mod errors;
 mod homography;
+mod homography_class;
 mod names;
 mod refine;
 mod result;
@@ -32,6 +34,7 @@ fn _homog(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     solvers::register(m)?;
     homography::register(m)?;
+    homography_class::register(m)?;
     refine::register(m)?;
     result::register(m)?;
     robust::register(m)?;

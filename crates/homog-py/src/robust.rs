@@ -303,10 +303,11 @@ fn pair_item(item: &Bound<'_, PyAny>) -> PyResult<Problem> {
 ///     ``list[RobustResult]``, in the order of ``pairs``.
 ///
 /// Raises:
-///     The error of the first failing pair (lowest index), of the same class as
-///     ``estimate_homography`` would raise (e.g. NoConsensusError, ValueError for a bad
-///     shape), its message starting ``pairs[i]: `` and its ``pair_index`` attribute set to
-///     ``i``. Input is checked for every pair before any problem is solved.
+///     One error, of the class ``estimate_homography`` would raise for that pair, its
+///     message starting ``pairs[i]: `` and its ``pair_index`` attribute set to ``i``. Every
+///     item is converted before anything is solved, so a shape / dtype / structure error
+///     (ValueError, TypeError) of any pair comes first; otherwise it is the error of the
+///     lowest-index pair whose estimation fails (e.g. NonFiniteError, NoConsensusError).
 ///
 /// Example:
 ///     >>> import numpy as np, homog
