@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+import sys
 import threading
 import time
 
@@ -333,31 +334,51 @@ def test_result_constructor_validates() -> None:
 
 
 def test_gil_is_released_during_estimation() -> None:
-    p = make_problem(n=2000, outliers=0.5, seed=9)
-    kw = dict(method="msac", min_iterations=3000, max_iterations=3000, refine=False)
-    counter = [0]
+    """Another Python thread runs *while* the main thread is inside the Rust call.
+
+    The switch interval is raised so that a call holding the GIL could never be interrupted:
+    then the other thread would see ``inside`` set exactly 0 times, whatever the machine's load
+    or the build's speed.
+    """
+    p = make_problem(n=500, outliers=0.5, seed=9)
+    state = {"inside": False, "seen": 0}
     stop = threading.Event()
 
-    def spin() -> None:
+    def watch() -> None:
         while not stop.is_set():
-            counter[0] += 1
+            if state["inside"]:
+                state["seen"] += 1
+            time.sleep(0)  # hand the GIL back at once
 
-    t = threading.Thread(target=spin)
+    calls = {
+        "estimate_homography": lambda kw: homog.estimate_homography(p.src, p.dst, **kw),
+        "estimate_homography_batch": lambda kw: homog.estimate_homography_batch([(p.src, p.dst)] * 2, **kw),
+        "find_homography": lambda kw: homog.find_homography(p.src, p.dst, **kw),
+    }
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(5.0)
+    t = threading.Thread(target=watch)
     t.start()
+    seen: dict[str, tuple[int, int]] = {}
     try:
-        time.sleep(0.05)
-        start = time.perf_counter()
-        before = counter[0]
-        homog.estimate_homography_batch([(p.src, p.dst)] * 2, **kw)  # type: ignore[arg-type]
-        homog.estimate_homography(p.src, p.dst, **kw)  # type: ignore[arg-type]
-        during = counter[0] - before
-        elapsed = time.perf_counter() - start
+        for name, call in calls.items():
+            # a release build is fast: lengthen the call until the other thread has had time
+            # to wake up (with the GIL held it never could, however long the call)
+            for iterations in (1000, 4000, 16000, 64000):
+                kw = dict(method="msac", min_iterations=iterations, max_iterations=iterations, refine=False)
+                state["seen"] = 0
+                state["inside"] = True
+                call(kw)
+                state["inside"] = False
+                seen[name] = (iterations, state["seen"])
+                if state["seen"] > 0:
+                    break
     finally:
         stop.set()
         t.join()
-    # With the GIL held the spinning thread would be frozen for the whole call.
-    print(f"GIL test: {elapsed:.3f} s of estimation, {during} spins of the other thread")
-    assert elapsed > 0.02 and during > 1000, (elapsed, during)
+        sys.setswitchinterval(old)
+    print(f"GIL test: (iterations, loops of another thread during the call): {seen}")
+    assert all(v > 0 for _, v in seen.values()), seen
 
 
 def test_threads_give_the_same_results(problem: Problem) -> None:
