@@ -8,10 +8,13 @@ use homog_core::synth::Problem;
 use homog_core::{homography_dlt_with, refine_homography, solve_4pt, DltBackend, RefineOptions};
 use std::hint::black_box;
 
+/// Four points as the minimal solver takes them.
+type Sample = [[f64; 2]; 4];
+
 fn minimal(c: &mut Criterion) {
     // 1024 well-conditioned samples from exact data
     let p = Problem::generate(4096, 0.0, 0.0, 1);
-    let samples: Vec<([[f64; 2]; 4], [[f64; 2]; 4])> = (0..1024)
+    let samples: Vec<(Sample, Sample)> = (0..1024)
         .map(|k| {
             let s = std::array::from_fn(|i| [p.src[4 * k + i].x, p.src[4 * k + i].y]);
             let d = std::array::from_fn(|i| [p.dst[4 * k + i].x, p.dst[4 * k + i].y]);
@@ -60,12 +63,17 @@ fn dlt(c: &mut Criterion) {
     for n in [8usize, 32, 64, 100, 1_000, 10_000, 1_000_000] {
         let p = Problem::generate(n, 0.0, 1.0, 2);
         g.throughput(Throughput::Elements(n as u64));
-        for (name, backend) in [("nalgebra", DltBackend::Nalgebra), ("faer", DltBackend::Faer)] {
+        for (name, backend) in [
+            ("nalgebra", DltBackend::Nalgebra),
+            ("faer", DltBackend::Faer),
+        ] {
             if n == 1_000_000 && backend == DltBackend::Nalgebra {
                 continue; // a 2e6×9 dense SVD in nalgebra is not a sensible path
             }
             g.bench_with_input(BenchmarkId::new(name, n), &p, |b, p| {
-                b.iter(|| homography_dlt_with(black_box(&p.src), black_box(&p.dst), None, backend).ok());
+                b.iter(|| {
+                    homography_dlt_with(black_box(&p.src), black_box(&p.dst), None, backend).ok()
+                });
             });
         }
     }

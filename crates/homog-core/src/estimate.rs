@@ -8,14 +8,16 @@ use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::refine::{refine_impl, RefineOptions};
 use crate::robust::{
-    all_collinear, assess, refit, run, Isa, LoScratch, LoopConfig, MagsacScorer, MsacScorer,
+    assess, off_line_count, refit, run, Isa, LoScratch, LoopConfig, MagsacScorer, MsacScorer,
     ProsacSampler, RansacScorer, RobustMethod, RobustOptions, RobustReport, Scorer, SoaData,
-    UniformSampler, POLISH_MAX_ROUNDS,
+    UniformSampler, OFF_LINE_FACTOR, POLISH_MAX_ROUNDS,
 };
 use crate::types::{check_per_point, validate_correspondences, Point2};
 
 /// Minimum consensus: a model needs `min(N, MIN_CONSENSUS)` inliers.
 pub const MIN_CONSENSUS: usize = 5;
+/// Scatter flatness `λmin/λmax` at or below which the input counts as exactly collinear.
+const COLLINEAR_FLATNESS: f64 = 1e-18;
 /// LM iterations of the final polish.
 const POLISH_LM_ITERATIONS: usize = 3;
 
@@ -47,20 +49,21 @@ pub fn estimate_homography(
     if let Some(q) = opts.quality {
         check_per_point(q, n, "quality", false)?;
     }
-    if all_collinear(src, 1e-9) {
-        return Err(Error::degenerate(format!(
-            "all {n} source points are collinear"
-        )));
-    }
-    if all_collinear(dst, 1e-9) {
-        return Err(Error::degenerate(format!(
-            "all {n} destination points are collinear"
-        )));
-    }
-    let ts = Similarity::hartley(src, None)
-        .ok_or_else(|| Error::degenerate("all source points coincide"))?;
-    let td = Similarity::hartley(dst, None)
-        .ok_or_else(|| Error::degenerate("all destination points coincide"))?;
+    // One pass pair per side: Hartley normalisation and the scatter's flatness. Exactly
+    // collinear input (every point within ~1e-9 of the spread from one line) fails here, before
+    // the loop draws samples that can never pass the checks.
+    let side = |pts: &[Point2], name: &str| -> Result<Similarity> {
+        let (t, flat) = Similarity::hartley_with_flatness(pts)
+            .ok_or_else(|| Error::degenerate(format!("all {name} points coincide")))?;
+        if flat <= COLLINEAR_FLATNESS {
+            return Err(Error::degenerate(format!(
+                "all {n} {name} points are collinear"
+            )));
+        }
+        Ok(t)
+    };
+    let ts = side(src, "source")?;
+    let td = side(dst, "destination")?;
 
     // PROSAC works on data sorted best first; `order[k]` is the input index of row k.
     let order: Vec<usize> = match opts.quality {
@@ -71,7 +74,12 @@ pub fn estimate_homography(
         }
         None => (0..n).collect(),
     };
-    let mut d = SoaData::default();
+    let mut d = SoaData {
+        x: Vec::with_capacity(n),
+        y: Vec::with_capacity(n),
+        u: Vec::with_capacity(n),
+        v: Vec::with_capacity(n),
+    };
     for &i in &order {
         let (s, t) = (ts.apply(src[i]), td.apply(dst[i]));
         d.x.push(s.x);
@@ -89,182 +97,189 @@ pub fn estimate_homography(
         local_optimization: matches!(opts.method, RobustMethod::LoRansac | RobustMethod::Magsac),
         isa: Isa::detect(),
     };
+    let run = Run {
+        src,
+        dst,
+        d: &d,
+        order: &order,
+        cfg: &cfg,
+        opts,
+        ts: &ts,
+        td: &td,
+    };
     match opts.method {
-        RobustMethod::Ransac => finish(
-            src,
-            dst,
-            &d,
-            RansacScorer { threshold_sq: t2 },
-            &cfg,
-            opts,
-            &ts,
-            &td,
-        ),
-        RobustMethod::Msac | RobustMethod::LoRansac => finish(
-            src,
-            dst,
-            &d,
-            MsacScorer { threshold_sq: t2 },
-            &cfg,
-            opts,
-            &ts,
-            &td,
-        ),
-        RobustMethod::Magsac => finish(
-            src,
-            dst,
-            &d,
-            MagsacScorer { threshold_sq: t2 },
-            &cfg,
-            opts,
-            &ts,
-            &td,
-        ),
+        RobustMethod::Ransac => run.finish(RansacScorer { threshold_sq: t2 }),
+        RobustMethod::Msac | RobustMethod::LoRansac => run.finish(MsacScorer { threshold_sq: t2 }),
+        RobustMethod::Magsac => run.finish(MagsacScorer { threshold_sq: t2 }),
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn finish<S: Scorer>(
-    src: &[Point2],
-    dst: &[Point2],
-    d: &SoaData,
-    scorer: S,
-    cfg: &LoopConfig,
-    opts: &RobustOptions<'_>,
-    ts: &Similarity,
-    td: &Similarity,
-) -> Result<RobustReport> {
-    let n = d.len();
-    let mut scratch = LoScratch::new(n);
-    let res = if opts.quality.is_some() {
-        run(
+/// Everything the loop and the polish need, resolved once.
+struct Run<'a> {
+    src: &'a [Point2],
+    dst: &'a [Point2],
+    d: &'a SoaData,
+    order: &'a [usize],
+    cfg: &'a LoopConfig,
+    opts: &'a RobustOptions<'a>,
+    ts: &'a Similarity,
+    td: &'a Similarity,
+}
+
+impl Run<'_> {
+    fn finish<S: Scorer>(&self, scorer: S) -> Result<RobustReport> {
+        let Run {
+            src,
+            dst,
             d,
-            scorer,
-            &mut ProsacSampler::new(n, opts.seed),
+            order,
             cfg,
-            &mut scratch,
-        )
-    } else {
-        run(
-            d,
-            scorer,
-            &mut UniformSampler::new(n, opts.seed),
-            cfg,
-            &mut scratch,
-        )
-    };
-    let Some(mut hn) = res.h else {
-        return Err(Error::degenerate(format!(
-            "no minimal sample passed the collinearity and orientation checks in {} draws: \
+            opts,
+            ts,
+            td,
+        } = *self;
+        let n = d.len();
+        let mut scratch = LoScratch::new(n);
+        let res = if opts.quality.is_some() {
+            run(
+                d,
+                scorer,
+                &mut ProsacSampler::new(n, opts.seed),
+                cfg,
+                &mut scratch,
+            )
+        } else {
+            run(
+                d,
+                scorer,
+                &mut UniformSampler::new(n, opts.seed),
+                cfg,
+                &mut scratch,
+            )
+        };
+        let Some(mut hn) = res.h else {
+            return Err(Error::degenerate(format!(
+                "no minimal sample passed the collinearity and orientation checks in {} draws: \
              the points are (nearly) collinear or the correspondences fold the plane",
-            res.draws
-        )));
-    };
-    let needed = n.min(MIN_CONSENSUS);
-
-    // Polish: weighted DLT refits until the inlier set stops changing.
-    for round in 0..POLISH_MAX_ROUNDS {
-        scratch.eval(cfg.isa, &hn, d);
-        std::mem::swap(&mut scratch.mask, &mut scratch.mask_prev);
-        let Some(r) = refit(d, &scratch.r2, scorer, &mut scratch.mask, &hn, false) else {
-            break;
+                res.draws
+            )));
         };
-        let stable = round > 0 && scratch.mask == scratch.mask_prev;
-        hn = r.h;
-        if stable {
-            break;
-        }
-    }
-    // One full eigen-decomposition on the final inlier set, for the degeneracy verdict.
-    scratch.eval(cfg.isa, &hn, d);
-    let eigenvalues = refit(d, &scratch.r2, scorer, &mut scratch.mask, &hn, true).map(|r| r.eigenvalues);
-    let to_pixels = |h: &[f64; 9]| td.inverse_matrix() * Matrix3::from_row_slice(h) * ts.matrix();
-    let mut h = Homography::from_matrix(to_pixels(&hn))
-        .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
+        let needed = n.min(MIN_CONSENSUS);
 
-    // Inliers in input order.
-    let inliers_of = |h: &Homography| -> Vec<bool> {
-        let t2 = opts.threshold * opts.threshold;
-        (0..src.len())
-            .map(|i| {
-                h.try_map(src[i])
-                    .is_some_and(|q| (q - dst[i]).norm_squared() < t2)
-            })
-            .collect()
-    };
-    let mut inliers = inliers_of(&h);
-    let mut num_inliers = inliers.iter().filter(|b| **b).count();
-    if num_inliers < needed {
-        return Err(Error::NoConsensus {
-            iterations: res.iterations,
-            needed,
-        });
-    }
-    let subset = |mask: &[bool]| -> (Vec<Point2>, Vec<Point2>) {
-        mask.iter()
-            .enumerate()
-            .filter(|(_, m)| **m)
-            .map(|(i, _)| (src[i], dst[i]))
-            .unzip()
-    };
-    let (si, di) = subset(&inliers);
-    let degeneracy = assess(&di, &eigenvalues.unwrap_or([0.0; 9]), opts.threshold)?;
-
-    let mut rms = rms_forward(&h, &si, &di);
-    if opts.refine && num_inliers > 4 {
-        let ro = RefineOptions {
-            max_iterations: POLISH_LM_ITERATIONS,
-            residual: std::env::var("HR").map_or(crate::refine::Residual::Forward, |_| {
-                crate::refine::Residual::Symmetric
-            }),
-            loss: std::env::var("HL")
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .map_or(crate::refine::Loss::Squared, crate::refine::Loss::Cauchy),
-            ..RefineOptions::default()
-        };
-        if let Ok(r) = refine_impl(&si, &di, &h, &ro, false) {
-            let new_inliers = inliers_of(&r.h);
-            let count = new_inliers.iter().filter(|b| **b).count();
-            if count >= num_inliers {
-                h = r.h;
-                inliers = new_inliers;
-                num_inliers = count;
-                let (si, di) = subset(&inliers);
-                rms = rms_forward(&h, &si, &di);
+        // Polish: weighted DLT refits until the inlier set stops changing.
+        for round in 0..POLISH_MAX_ROUNDS {
+            scratch.eval(cfg.isa, &hn, d);
+            std::mem::swap(&mut scratch.mask, &mut scratch.mask_prev);
+            let Some(r) = refit(
+                cfg.isa,
+                d,
+                &scratch.r2,
+                scorer,
+                &mut scratch.mask,
+                &hn,
+                false,
+            ) else {
+                break;
+            };
+            let stable = round > 0 && scratch.mask == scratch.mask_prev;
+            // Never let the polish slide onto a collinear consensus (the loop's model was not).
+            scratch.eval(cfg.isa, &r.h, d);
+            let t2 = scorer.threshold_sq();
+            for (m, r2) in scratch.mask.iter_mut().zip(&scratch.r2) {
+                *m = *r2 < t2;
+            }
+            if off_line_count(&d.u, &d.v, &scratch.mask, OFF_LINE_FACTOR * t2.sqrt()) < 2 {
+                break;
+            }
+            hn = r.h;
+            if stable {
+                break;
             }
         }
-    }
-    // Score of the final model (in the normalised frame, as the loop scored).
-    let hn_final = td.matrix() * h.matrix() * ts.inverse_matrix();
-    let hv: [f64; 9] = std::array::from_fn(|i| hn_final[(i / 3, i % 3)]);
-    scratch.eval(cfg.isa, &hv, d);
-    let score: f64 = scratch.r2.iter().map(|r2| scorer.cost(*r2)).sum();
-    Ok(RobustReport {
-        h,
-        inliers,
-        num_inliers,
-        iterations: res.iterations,
-        sample_draws: res.draws,
-        score,
-        lo_runs: res.lo_runs,
-        rms,
-        stop_reason: res.stop,
-        degeneracy,
-    })
-}
+        let to_pixels =
+            |h: &[f64; 9]| td.inverse_matrix() * Matrix3::from_row_slice(h) * ts.matrix();
+        let to_normalized = |h: &Homography| -> [f64; 9] {
+            let m = td.matrix() * h.matrix() * ts.inverse_matrix();
+            std::array::from_fn(|i| m[(i / 3, i % 3)])
+        };
+        let mut h = Homography::from_matrix(to_pixels(&hn))
+            .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
+        let t2 = scorer.threshold_sq();
+        // Inlier mask (input order) and count of a normalised-frame model, through the kernel.
+        let mut inliers = vec![false; n];
+        let mask_of = |hv: &[f64; 9], scratch: &mut LoScratch, inliers: &mut [bool]| -> usize {
+            scratch.eval(cfg.isa, hv, d);
+            let mut count = 0;
+            for (k, &i) in order.iter().enumerate() {
+                let inl = scratch.r2[k] < t2;
+                inliers[i] = inl;
+                count += usize::from(inl);
+            }
+            count
+        };
+        let mut hv = to_normalized(&h);
+        let mut num_inliers = mask_of(&hv, &mut scratch, &mut inliers);
+        if num_inliers < needed {
+            return Err(Error::NoConsensus {
+                iterations: res.iterations,
+                needed,
+            });
+        }
+        // One full eigen-decomposition on the final inlier set, for the degeneracy verdict.
+        let eigenvalues = refit(
+            cfg.isa,
+            d,
+            &scratch.r2,
+            scorer,
+            &mut scratch.mask,
+            &hv,
+            true,
+        )
+        .map_or([0.0; 9], |r| r.eigenvalues);
+        for (k, r2) in scratch.r2.iter().enumerate() {
+            scratch.mask[k] = *r2 < t2;
+        }
+        let degeneracy = assess(&d.u, &d.v, &scratch.mask, &eigenvalues, t2.sqrt(), td.scale)?;
 
-fn rms_forward(h: &Homography, src: &[Point2], dst: &[Point2]) -> f64 {
-    if src.is_empty() {
-        return 0.0;
-    }
-    let ss: f64 = src
-        .iter()
-        .zip(dst)
-        .map(|(s, d)| {
-            h.try_map(*s)
-                .map_or(f64::INFINITY, |q| (q - d).norm_squared())
+        if opts.refine && num_inliers > 4 {
+            let ro = RefineOptions {
+                max_iterations: POLISH_LM_ITERATIONS,
+                ..RefineOptions::default()
+            };
+            let (si, di): (Vec<Point2>, Vec<Point2>) = inliers
+                .iter()
+                .enumerate()
+                .filter(|(_, m)| **m)
+                .map(|(i, _)| (src[i], dst[i]))
+                .unzip();
+            if let Ok(r) = refine_impl(&si, &di, &h, &ro, false) {
+                let hv2 = to_normalized(&r.h);
+                let mut new_inliers = vec![false; n];
+                let count = mask_of(&hv2, &mut scratch, &mut new_inliers);
+                if count >= num_inliers {
+                    h = r.h;
+                    hv = hv2;
+                    inliers = new_inliers;
+                    num_inliers = count;
+                }
+            }
+        }
+        // Score (normalised frame, as the loop scored) and RMS (pixels) of the final model.
+        scratch.eval(cfg.isa, &hv, d);
+        let score: f64 = scratch.r2.iter().map(|r2| scorer.cost(*r2)).sum();
+        let ss: f64 = scratch.r2.iter().filter(|r2| **r2 < t2).sum();
+        let rms = (ss / (2 * num_inliers.max(1)) as f64).sqrt() / td.scale;
+        Ok(RobustReport {
+            h,
+            inliers,
+            num_inliers,
+            iterations: res.iterations,
+            sample_draws: res.draws,
+            score,
+            lo_runs: res.lo_runs,
+            rms,
+            stop_reason: res.stop,
+            degeneracy,
         })
-        .sum();
-    (ss / (2 * src.len()) as f64).sqrt()
+    }
 }

@@ -146,6 +146,7 @@ impl Homography {
     /// let h = Homography::identity().normalized(Normalization::UnitNorm);
     /// assert!((h.matrix().norm() - 1.0).abs() < 1e-15);
     /// ```
+    #[must_use]
     pub fn normalized(&self, how: Normalization) -> Self {
         match how {
             Normalization::Unnormalized => *self,
@@ -227,7 +228,7 @@ impl Homography {
             Normalization::Unnormalized => Normalization::H33,
             n => n,
         };
-        Some(self_normalized(inv, normalization)?)
+        self_normalized(inv, normalization)
     }
 
     /// Composition `self ∘ first`: the map that applies `first`, then `self` (matrix
@@ -240,6 +241,7 @@ impl Homography {
     /// // scale by 2, then shift by 1
     /// assert_eq!(a.compose(&b).map(Point2::new(1.0, 1.0)), Point2::new(3.0, 2.0));
     /// ```
+    #[must_use]
     pub fn compose(&self, first: &Homography) -> Homography {
         let m = self.m * first.m;
         self_normalized(m, Normalization::H33).unwrap_or(Homography {

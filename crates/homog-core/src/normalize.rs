@@ -55,6 +55,78 @@ impl Similarity {
         })
     }
 
+    /// Hartley normalisation plus the flatness `λmin / λmax` of the set's 2×2 scatter (0 for
+    /// exactly collinear points), in two vectorisable passes (unweighted). `None` as
+    /// [`Similarity::hartley`].
+    pub(crate) fn hartley_with_flatness(pts: &[Point2]) -> Option<(Similarity, f64)> {
+        const L: usize = 4;
+        let n = pts.len();
+        if n == 0 {
+            return None;
+        }
+        let (mut sx, mut sy) = ([0.0f64; L], [0.0f64; L]);
+        let chunks = pts.chunks_exact(L);
+        let tail = chunks.remainder();
+        for ch in chunks {
+            for l in 0..L {
+                sx[l] += ch[l].x;
+                sy[l] += ch[l].y;
+            }
+        }
+        let (mut cx, mut cy) = (sx.iter().sum::<f64>(), sy.iter().sum::<f64>());
+        for p in tail {
+            cx += p.x;
+            cy += p.y;
+        }
+        let (cx, cy) = (cx / n as f64, cy / n as f64);
+        let (mut xx, mut xy, mut yy, mut md) = ([0.0f64; L], [0.0f64; L], [0.0f64; L], [0.0f64; L]);
+        let chunks = pts.chunks_exact(L);
+        for ch in chunks {
+            for l in 0..L {
+                let (dx, dy) = (ch[l].x - cx, ch[l].y - cy);
+                xx[l] += dx * dx;
+                xy[l] += dx * dy;
+                yy[l] += dy * dy;
+                md[l] += (dx * dx + dy * dy).sqrt();
+            }
+        }
+        let (mut sxx, mut sxy, mut syy, mut smd) = (
+            xx.iter().sum::<f64>(),
+            xy.iter().sum::<f64>(),
+            yy.iter().sum::<f64>(),
+            md.iter().sum::<f64>(),
+        );
+        for p in tail {
+            let (dx, dy) = (p.x - cx, p.y - cy);
+            sxx += dx * dx;
+            sxy += dx * dy;
+            syy += dy * dy;
+            smd += (dx * dx + dy * dy).sqrt();
+        }
+        let mean_dist = smd / n as f64;
+        let span = cx.abs().max(cy.abs()).max(1.0);
+        if !(mean_dist > 1e-12 * span) || !mean_dist.is_finite() {
+            return None;
+        }
+        let tr = sxx + syy;
+        let det = sxx * syy - sxy * sxy;
+        let disc = (0.25 * tr * tr - det).max(0.0).sqrt();
+        let (lmax, lmin) = (0.5 * tr + disc, (0.5 * tr - disc).max(0.0));
+        // λmin from the determinant is more accurate when it is tiny
+        let lmin = if lmax > 0.0 {
+            lmin.min((det / lmax).max(0.0))
+        } else {
+            0.0
+        };
+        Some((
+            Similarity {
+                scale: std::f64::consts::SQRT_2 / mean_dist,
+                centre: Point2::new(cx, cy),
+            },
+            if lmax > 0.0 { lmin / lmax } else { 0.0 },
+        ))
+    }
+
     /// Apply to a point.
     ///
     /// ```

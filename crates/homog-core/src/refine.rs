@@ -122,7 +122,6 @@ struct Problem<'a> {
     opts: &'a RefineOptions,
 }
 
-const FORWARD_PATTERN: [[usize; 6]; 2] = [[0, 1, 2, 6, 7, 8], [3, 4, 5, 6, 7, 8]];
 const DENSE_PATTERN: [[usize; 9]; 2] = [[0, 1, 2, 3, 4, 5, 6, 7, 8], [0, 1, 2, 3, 4, 5, 6, 7, 8]];
 
 /// Accumulated normal equations at one H.
@@ -149,25 +148,44 @@ impl Problem<'_> {
             ssr: 0.0,
             m: 0,
         };
+        // Forward blocks: with p = (x, y, 1), q = H·p, (a, b) = π(q), the Jacobian rows are
+        // u: (p, 0, −a·p)/w and v: (0, p, −b·p)/w (times 1/s_d), so Σ JᵀWJ needs only four
+        // weighted moment sums of ppᵀ (24 products a point instead of 72).
+        let mut mom = [[0.0f64; 6]; 4];
+        let mut grad = [[0.0f64; 3]; 3];
         for (p, y) in self.src.iter().zip(&self.dst) {
-            // forward
             let q = h * p;
             if !(q.z.abs() > 1e-300) {
                 return None;
             }
-            let (a, b) = (q.x / q.z, q.y / q.z);
+            let iw = 1.0 / q.z;
+            let (a, b) = (q.x * iw, q.y * iw);
             let r = [(a - y.x) * self.inv_d, (b - y.y) * self.inv_d];
-            let mut jac = [[0.0f64; 9]; 2];
+            let r2 = r[0] * r[0] + r[1] * r[1];
+            let (rho, wl) = self.opts.loss.eval(r2);
+            n.cost += rho;
+            n.ssr += r2;
+            n.m += 2;
             if with_jac {
-                let iw = self.inv_d / q.z;
+                let s = self.inv_d * iw;
+                let f0 = wl * s * s;
+                let pp = [p.x * p.x, p.x * p.y, p.x, p.y * p.y, p.y, 1.0];
+                let f = [f0, f0 * a, f0 * b, f0 * (a * a + b * b)];
+                for (m, fk) in mom.iter_mut().zip(f) {
+                    for (e, v) in m.iter_mut().zip(pp) {
+                        *e += fk * v;
+                    }
+                }
+                let g0 = wl * s;
+                let gu = g0 * r[0];
+                let gv = g0 * r[1];
+                let gw = -(a * gu + b * gv);
                 for k in 0..3 {
-                    jac[0][k] = p[k] * iw;
-                    jac[0][6 + k] = -a * p[k] * iw;
-                    jac[1][3 + k] = p[k] * iw;
-                    jac[1][6 + k] = -b * p[k] * iw;
+                    grad[0][k] += gu * p[k];
+                    grad[1][k] += gv * p[k];
+                    grad[2][k] += gw * p[k];
                 }
             }
-            self.accumulate(&mut n, r, &jac, with_jac, &FORWARD_PATTERN);
             if let Some(g) = &g {
                 let q2 = g * y;
                 if !(q2.z.abs() > 1e-300) {
@@ -192,11 +210,28 @@ impl Problem<'_> {
                 self.accumulate(&mut n, r2, &jac2, with_jac, &DENSE_PATTERN);
             }
         }
+        if with_jac {
+            let sym = |a: &[f64; 6]| [[a[0], a[1], a[2]], [a[1], a[3], a[4]], [a[2], a[4], a[5]]];
+            let (s0, sa, sb, sr) = (sym(&mom[0]), sym(&mom[1]), sym(&mom[2]), sym(&mom[3]));
+            for r in 0..3 {
+                for c in 0..3 {
+                    n.jtj[(r, c)] += s0[r][c];
+                    n.jtj[(3 + r, 3 + c)] += s0[r][c];
+                    n.jtj[(r, 6 + c)] -= sa[r][c];
+                    n.jtj[(6 + c, r)] -= sa[r][c];
+                    n.jtj[(3 + r, 6 + c)] -= sb[r][c];
+                    n.jtj[(6 + c, 3 + r)] -= sb[r][c];
+                    n.jtj[(6 + r, 6 + c)] += sr[r][c];
+                }
+                n.jtr[r] += grad[0][r];
+                n.jtr[3 + r] += grad[1][r];
+                n.jtr[6 + r] += grad[2][r];
+            }
+        }
         Some(n)
     }
 
-    /// Add one residual block; `pattern[row]` lists the Jacobian row's structural non-zeros
-    /// (the forward error's u-row only involves h1·, h3·; its v-row h2·, h3·).
+    /// Add one dense residual block (the backward error's two rows).
     #[inline]
     fn accumulate<const K: usize>(
         &self,
@@ -400,21 +435,18 @@ pub(crate) fn refine_impl(
         tdi[(a, j)] * tsm[(kk, b)]
     });
     let hv = SVector::<f64, 9>::from_fn(|i, _| h_orig[(i / 3, i % 3)]);
-    let gmat = match h.normalization() {
-        Normalization::H33 => {
-            let h33 = hv[8];
-            let hh = hv / h33;
-            let mut g = Matrix9::identity();
-            for i in 0..9 {
-                g[(i, 8)] -= hh[i];
-            }
-            g / h33
+    let gmat = if h.normalization() == Normalization::H33 {
+        let h33 = hv[8];
+        let hh = hv / h33;
+        let mut g = Matrix9::identity();
+        for i in 0..9 {
+            g[(i, 8)] -= hh[i];
         }
-        _ => {
-            let nn = hv.norm();
-            let u = hv / nn;
-            (Matrix9::identity() - u * u.transpose()) / nn
-        }
+        g / h33
+    } else {
+        let nn = hv.norm();
+        let u = hv / nn;
+        (Matrix9::identity() - u * u.transpose()) / nn
     };
     let jmap = gmat * k;
     let covariance_unit = jmap * cn * jmap.transpose();

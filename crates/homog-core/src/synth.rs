@@ -51,7 +51,7 @@ impl Problem {
     /// assert_eq!(p.is_inlier.iter().filter(|b| !**b).count(), 100);
     /// ```
     pub fn generate(n: usize, outlier_ratio: f64, sigma: f64, seed: u64) -> Problem {
-        let mut rng = Rng::new(seed ^ 0x5EED_0F_5E_ED);
+        let mut rng = Rng::new(seed ^ 0x005E_ED0F_5EED);
         let mut uni = move |a: f64, b: f64| {
             a + (b - a) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
         };

@@ -13,7 +13,6 @@
 
 use super::report::Degeneracy;
 use crate::error::{Error, Result};
-use crate::types::Point2;
 
 /// Distance from the dominant line, in thresholds, beyond which an inlier counts as off it.
 pub const OFF_LINE_FACTOR: f64 = 1.0;
@@ -22,15 +21,14 @@ pub const CONDITIONING_TOLERANCE: f64 = 1e-6;
 /// RMS spread (in thresholds) below which the consensus set is too concentrated.
 pub const SPREAD_FACTOR: f64 = 2.0;
 
-/// Total-least-squares line through the points with weight 1 where `keep` is true:
-/// (centroid, unit normal).
-fn tls_line(pts: &[Point2], keep: impl Fn(usize) -> bool) -> Option<(Point2, [f64; 2])> {
+/// Total-least-squares line through the masked points (`keep(i)`): (centroid, unit normal).
+fn tls_line(u: &[f64], v: &[f64], keep: impl Fn(usize) -> bool) -> Option<([f64; 2], [f64; 2])> {
     let (mut n, mut cx, mut cy) = (0.0, 0.0, 0.0);
-    for (i, p) in pts.iter().enumerate() {
+    for i in 0..u.len() {
         if keep(i) {
             n += 1.0;
-            cx += p.x;
-            cy += p.y;
+            cx += u[i];
+            cy += v[i];
         }
     }
     if n < 2.0 {
@@ -38,9 +36,9 @@ fn tls_line(pts: &[Point2], keep: impl Fn(usize) -> bool) -> Option<(Point2, [f6
     }
     let (cx, cy) = (cx / n, cy / n);
     let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for (i, p) in pts.iter().enumerate() {
+    for i in 0..u.len() {
         if keep(i) {
-            let (dx, dy) = (p.x - cx, p.y - cy);
+            let (dx, dy) = (u[i] - cx, v[i] - cy);
             sxx += dx * dx;
             sxy += dx * dy;
             syy += dy * dy;
@@ -49,50 +47,53 @@ fn tls_line(pts: &[Point2], keep: impl Fn(usize) -> bool) -> Option<(Point2, [f6
     // direction of the largest eigenvalue of [[sxx, sxy], [sxy, syy]]
     let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
     let (dx, dy) = (theta.cos(), theta.sin());
-    Some((Point2::new(cx, cy), [-dy, dx]))
+    Some(([cx, cy], [-dy, dx]))
 }
 
-/// Inliers farther than `tol` from the dominant line of `pts` (after one re-fit on the near
-/// points).
-pub(crate) fn off_line_count(pts: &[Point2], tol: f64) -> usize {
-    let dist =
-        |c: Point2, nrm: [f64; 2], p: &Point2| ((p.x - c.x) * nrm[0] + (p.y - c.y) * nrm[1]).abs();
-    let Some((c, nrm)) = tls_line(pts, |_| true) else {
+/// Masked points farther than `tol` from their dominant line (after one re-fit of the line on
+/// the near points).
+pub(crate) fn off_line_count(u: &[f64], v: &[f64], mask: &[bool], tol: f64) -> usize {
+    let dist = |c: [f64; 2], nrm: [f64; 2], i: usize| {
+        ((u[i] - c[0]) * nrm[0] + (v[i] - c[1]) * nrm[1]).abs()
+    };
+    let Some((c, nrm)) = tls_line(u, v, |i| mask[i]) else {
         return 0;
     };
-    let (c, nrm) = tls_line(pts, |i| dist(c, nrm, &pts[i]) <= tol).unwrap_or((c, nrm));
-    pts.iter().filter(|p| dist(c, nrm, p) > tol).count()
+    let (c, nrm) = tls_line(u, v, |i| mask[i] && dist(c, nrm, i) <= tol).unwrap_or((c, nrm));
+    (0..u.len())
+        .filter(|&i| mask[i] && dist(c, nrm, i) > tol)
+        .count()
 }
 
-/// Whether every point lies on one line to within `rel` of the set's extent (exactly
-/// collinear input, detected before the loop).
-pub(crate) fn all_collinear(pts: &[Point2], rel: f64) -> bool {
-    let Some((c, nrm)) = tls_line(pts, |_| true) else {
-        return true;
-    };
-    let extent = pts.iter().map(|p| (p - c).norm()).fold(0.0f64, f64::max);
-    pts.iter()
-        .all(|p| ((p.x - c.x) * nrm[0] + (p.y - c.y) * nrm[1]).abs() <= rel * extent)
-}
-
-/// Assess the destination inliers and the DLT eigenvalues (ascending, σᵢ²) of the consensus set.
+/// Assess the consensus set: destination points `(u, v)` where `mask` holds, in a frame where
+/// the threshold is `threshold` and one pixel is `1/scale`, and the DLT eigenvalues (ascending,
+/// σᵢ²) of the set.
 pub(crate) fn assess(
-    dst_inliers: &[Point2],
+    u: &[f64],
+    v: &[f64],
+    mask: &[bool],
     eigenvalues: &[f64; 9],
     threshold: f64,
+    scale: f64,
 ) -> Result<Degeneracy> {
-    let n = dst_inliers.len();
-    let off = off_line_count(dst_inliers, OFF_LINE_FACTOR * threshold);
-    let c = dst_inliers
-        .iter()
-        .fold(nalgebra::Vector2::zeros(), |a, p| a + p.coords)
-        / n.max(1) as f64;
-    let spread = (dst_inliers
-        .iter()
-        .map(|p| (p.coords - c).norm_squared())
-        .sum::<f64>()
-        / n.max(1) as f64)
-        .sqrt();
+    let n = mask.iter().filter(|m| **m).count();
+    let off = off_line_count(u, v, mask, OFF_LINE_FACTOR * threshold);
+    let (mut cx, mut cy) = (0.0, 0.0);
+    for i in 0..u.len() {
+        if mask[i] {
+            cx += u[i];
+            cy += v[i];
+        }
+    }
+    let k = n.max(1) as f64;
+    let (cx, cy) = (cx / k, cy / k);
+    let mut ss = 0.0;
+    for i in 0..u.len() {
+        if mask[i] {
+            ss += (u[i] - cx) * (u[i] - cx) + (v[i] - cy) * (v[i] - cy);
+        }
+    }
+    let spread_n = (ss / k).sqrt();
     let (s1, s8, s9) = (
         eigenvalues[8].sqrt(),
         eigenvalues[1].sqrt(),
@@ -104,7 +105,7 @@ pub(crate) fn assess(
         off_line_inliers: off,
         conditioning,
         singular_gap,
-        spread,
+        spread: spread_n / scale,
     };
     if off < 2 {
         return Err(Error::degenerate(format!(
@@ -112,9 +113,10 @@ pub(crate) fn assess(
              (a homography needs at least 2)"
         )));
     }
-    if spread < SPREAD_FACTOR * threshold {
+    if spread_n < SPREAD_FACTOR * threshold {
         return Err(Error::degenerate(format!(
-            "the consensus set is too concentrated: its {n} inliers lie within {spread:.3} px (RMS) of their centroid"
+            "the consensus set is too concentrated: its {n} inliers lie within {:.3} px (RMS) of their centroid",
+            diag.spread
         )));
     }
     if !(conditioning >= CONDITIONING_TOLERANCE) {
@@ -131,16 +133,13 @@ mod tests {
 
     #[test]
     fn near_collinear_set_has_off_line_points() {
-        let mut pts: Vec<Point2> = (0..197)
-            .map(|i| Point2::new(5.0 * i as f64, 2.0 * i as f64 + 10.0))
-            .collect();
-        pts.extend([
-            Point2::new(100.0, 300.0),
-            Point2::new(600.0, 50.0),
-            Point2::new(900.0, 700.0),
-        ]);
-        assert_eq!(off_line_count(&pts, 9.0), 3);
-        assert!(!all_collinear(&pts, 1e-9));
-        assert!(all_collinear(&pts[..197], 1e-9));
+        let mut u: Vec<f64> = (0..197).map(|i| 5.0 * f64::from(i)).collect();
+        let mut v: Vec<f64> = (0..197).map(|i| 2.0 * f64::from(i) + 10.0).collect();
+        u.extend([100.0, 600.0, 900.0]);
+        v.extend([300.0, 50.0, 700.0]);
+        let all = vec![true; 200];
+        assert_eq!(off_line_count(&u, &v, &all, 9.0), 3);
+        let line_only: Vec<bool> = (0..200).map(|i| i < 197).collect();
+        assert_eq!(off_line_count(&u, &v, &line_only, 9.0), 0);
     }
 }

@@ -73,7 +73,14 @@ pub fn msac_score(isa: Isa, h: &[f64; 9], d: &SoaData, threshold_sq: f64) -> (f6
     } else {
         isa
     };
-    match score(isa, h, d, super::scorer::MsacScorer { threshold_sq }, f64::INFINITY, None) {
+    match score(
+        isa,
+        h,
+        d,
+        super::scorer::MsacScorer { threshold_sq },
+        f64::INFINITY,
+        None,
+    ) {
         Outcome::Scored { cost, inliers } => (cost, inliers),
         _ => (f64::INFINITY, 0),
     }
@@ -224,6 +231,72 @@ fn score_impl<S: Scorer, const FMA: bool>(
     Outcome::Scored { cost, inliers }
 }
 
+/// Weighted moment sums of the refit's normal matrix (see `local_opt.rs`), branch-free:
+/// `acc[e][k] = Σᵢ wᵢ·fₖ(uᵢ, vᵢ)·ppᵀ[e]` with `f = (1, u, v, u² + v²)` and the six unique
+/// entries of `ppᵀ`, `p = (x, y, 1)`; outliers get weight 0 instead of a mispredicted branch.
+/// Writes the inlier mask and returns the number of positive weights.
+#[inline(always)]
+fn moments_impl<S: Scorer, const FMA: bool>(
+    d: &SoaData,
+    r2: &[f64],
+    scorer: S,
+    mask: &mut [bool],
+) -> ([[f64; 4]; 6], usize) {
+    let n = d.len();
+    let (x, y, u, v, r2, mask) = (
+        &d.x[..n],
+        &d.y[..n],
+        &d.u[..n],
+        &d.v[..n],
+        &r2[..n],
+        &mut mask[..n],
+    );
+    let t2 = scorer.threshold_sq();
+    let mut acc = [[0.0f64; 4]; 6];
+    let mut count = 0usize;
+    for i in 0..n {
+        mask[i] = r2[i] < t2;
+        let w = scorer.weight(r2[i]);
+        count += usize::from(w > 0.0);
+        let (xi, yi, ui, vi) = (x[i], y[i], u[i], v[i]);
+        let f = [w, w * ui, w * vi, w * fma::<FMA>(ui, ui, vi * vi)];
+        let pp = [xi * xi, xi * yi, xi, yi * yi, yi, 1.0];
+        for e in 0..6 {
+            for k in 0..4 {
+                acc[e][k] = fma::<FMA>(pp[e], f[k], acc[e][k]);
+            }
+        }
+    }
+    (acc, count)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn moments_avx2<S: Scorer>(
+    d: &SoaData,
+    r2: &[f64],
+    scorer: S,
+    mask: &mut [bool],
+) -> ([[f64; 4]; 6], usize) {
+    moments_impl::<S, true>(d, r2, scorer, mask)
+}
+
+/// The refit's moment sums on the chosen kernel (see `moments_impl`).
+pub(crate) fn moments<S: Scorer>(
+    isa: Isa,
+    d: &SoaData,
+    r2: &[f64],
+    scorer: S,
+    mask: &mut [bool],
+) -> ([[f64; 4]; 6], usize) {
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as in `score`.
+        Isa::Avx2Fma => unsafe { moments_avx2(d, r2, scorer, mask) },
+        _ => moments_impl::<S, false>(d, r2, scorer, mask),
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn score_avx2<S: Scorer>(
@@ -280,10 +353,10 @@ mod tests {
     fn both_isas_agree() {
         let n = 1000;
         let d = SoaData {
-            x: (0..n).map(|i| (i as f64 * 0.37).sin()).collect(),
-            y: (0..n).map(|i| (i as f64 * 0.11).cos()).collect(),
-            u: (0..n).map(|i| (i as f64 * 0.23).sin() * 1.1).collect(),
-            v: (0..n).map(|i| (i as f64 * 0.05).cos() * 0.9).collect(),
+            x: (0..n).map(|i| (f64::from(i) * 0.37).sin()).collect(),
+            y: (0..n).map(|i| (f64::from(i) * 0.11).cos()).collect(),
+            u: (0..n).map(|i| (f64::from(i) * 0.23).sin() * 1.1).collect(),
+            v: (0..n).map(|i| (f64::from(i) * 0.05).cos() * 0.9).collect(),
         };
         let h = [1.0, 0.1, 0.02, -0.05, 0.95, 0.01, 0.01, 0.02, 1.0];
         let s = MsacScorer { threshold_sq: 0.01 };

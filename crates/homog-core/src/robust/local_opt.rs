@@ -5,11 +5,11 @@
 
 use nalgebra::{SMatrix, SymmetricEigen};
 
-use super::kernel::{residuals, Isa, SoaData};
+use super::kernel::{moments, residuals, Isa, SoaData};
 use super::scorer::Scorer;
 
 /// How many refits one LO run may chain while each improves the cost.
-pub const LO_MAX_STEPS: usize = 1;
+pub const LO_MAX_STEPS: usize = 3;
 /// Rounds of the final polish (refit until the inlier set is unchanged, at most this many).
 pub const POLISH_MAX_ROUNDS: usize = 4;
 
@@ -24,6 +24,7 @@ pub(crate) struct Refit {
 /// Refit on the points whose weight (from the scorer, at squared residual `r2[i]`) is positive.
 /// Returns the refit and the inlier mask it was fitted on is written to `mask`.
 pub(crate) fn refit<S: Scorer>(
+    isa: Isa,
     d: &SoaData,
     r2: &[f64],
     scorer: S,
@@ -36,32 +37,11 @@ pub(crate) fn refit<S: Scorer>(
     // S0 = Σw·ppᵀ, Su = Σw·u·ppᵀ, Sv = Σw·v·ppᵀ, Sr = Σw·(u² + v²)·ppᵀ, so
     // M = [[S0, 0, −Su], [0, S0, −Sv], [−Su, −Sv, Sr]] — 24 accumulators per point instead of
     // the 90 products of the dense outer products.
-    let t2 = scorer.threshold_sq();
-    let mut acc = [[0.0f64; 6]; 4];
-    let mut count = 0usize;
-    for i in 0..d.len() {
-        let inl = r2[i] < t2;
-        mask[i] = inl;
-        if !inl {
-            continue;
-        }
-        let w = scorer.weight(r2[i]);
-        if !(w > 0.0) {
-            continue;
-        }
-        count += 1;
-        let (x, y, u, v) = (d.x[i], d.y[i], d.u[i], d.v[i]);
-        let pp = [x * x, x * y, x, y * y, y, 1.0];
-        let f = [w, w * u, w * v, w * (u * u + v * v)];
-        for (a, fk) in acc.iter_mut().zip(f) {
-            for (e, q) in a.iter_mut().zip(pp) {
-                *e += fk * q;
-            }
-        }
-    }
+    let (m4, count) = moments(isa, d, r2, scorer, mask);
     if count < 4 {
         return None;
     }
+    let acc: [[f64; 6]; 4] = std::array::from_fn(|k| std::array::from_fn(|e| m4[e][k]));
     let sym = |a: &[f64; 6]| [[a[0], a[1], a[2]], [a[1], a[3], a[4]], [a[2], a[4], a[5]]];
     let (s0, su, sv, sr) = (sym(&acc[0]), sym(&acc[1]), sym(&acc[2]), sym(&acc[3]));
     let mut m = SMatrix::<f64, 9, 9>::zeros();

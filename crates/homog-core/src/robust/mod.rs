@@ -27,7 +27,8 @@ mod scorer;
 mod sprt;
 mod termination;
 
-pub(crate) use degeneracy::{all_collinear, assess};
+pub(crate) use degeneracy::{assess, off_line_count};
+pub use degeneracy::{CONDITIONING_TOLERANCE, OFF_LINE_FACTOR, SPREAD_FACTOR};
 pub(crate) use driver::{run, LoopConfig};
 pub use kernel::{msac_score, Isa, SoaData};
 pub(crate) use local_opt::{refit, LoScratch, POLISH_MAX_ROUNDS};

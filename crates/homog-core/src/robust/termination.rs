@@ -1,9 +1,11 @@
-//! Adaptive termination: the number of hypotheses after which an all-inlier sample has been
-//! drawn with the requested confidence, `k = ln(1 − p) / ln(1 − acc · w⁴)`, where `w` is the best
-//! model's inlier ratio and `acc = 1 − 1/A` the SPRT's acceptance of a good sample. The cap
-//! only ever tightens during a run.
+//! Adaptive termination: the number of minimal-sample **draws** after which an all-inlier
+//! sample has been drawn with the requested confidence, `k = ln(1 − p) / ln(1 − acc · w⁴)`, where `w` is the best
+//! model's inlier ratio and `acc = 1 − 1/A` the SPRT's acceptance of a good sample. Draws, not
+//! scored hypotheses, because an all-inlier sample turns up with probability `w⁴` per draw
+//! whatever the sample checks do to the contaminated ones (counting only the hypotheses that
+//! pass the checks overestimates the work 2–5×). The bound only ever tightens during a run.
 
-/// Hypotheses needed for confidence `confidence` at inlier ratio `w`.
+/// Draws needed for confidence `confidence` at inlier ratio `w`.
 ///
 /// ```
 /// use homog_core::robust::required_iterations;
