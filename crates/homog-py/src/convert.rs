@@ -66,12 +66,13 @@ fn real_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, P
         .cast_into::<PyArrayDyn<f64>>()?)
 }
 
-/// Read `obj` as a 2-D float64 array, letting `view` pick the `(rows, cols)` layout it accepts.
+/// Read `obj` as a 2-D float64 array whose shape `accepts` allows; a 3-D `(N, 1, 2)` (the
+/// only 3-D shape any caller accepts) is read as `(N, 2)`.
 fn with_view2<T>(
     obj: &Bound<'_, PyAny>,
     name: &str,
     expected: &str,
-    accept: impl Fn(&[usize]) -> Option<Option<usize>>,
+    accepts: impl Fn(&[usize]) -> bool,
     read: impl FnOnce(ArrayView2<'_, f64>) -> T,
 ) -> PyResult<T> {
     let arr = real_array(obj, name)?;
@@ -85,14 +86,19 @@ fn with_view2<T>(
             shape_str(view.shape())
         ))
     };
-    // `accept` returns Some(None) for a 2-D shape and Some(Some(axis)) for a 3-D shape whose
-    // length-1 `axis` is dropped.
-    let view2 = match accept(view.shape()).ok_or_else(shape_err)? {
-        None => view.view().into_dimensionality::<Ix2>(),
-        Some(axis) => view.index_axis(Axis(axis), 0).into_dimensionality::<Ix2>(),
+    if !accepts(view.shape()) {
+        return Err(shape_err());
     }
-    .map_err(|_| shape_err())?;
-    Ok(read(view2))
+    let view2 = if view.ndim() == 3 {
+        view.index_axis(Axis(1), 0)
+    } else {
+        view.view()
+    };
+    Ok(read(
+        view2
+            .into_dimensionality::<Ix2>()
+            .map_err(|_| shape_err())?,
+    ))
 }
 
 /// An `(N, 2)` or `(N, 1, 2)` point array (OpenCV's layout) as points.
@@ -101,11 +107,7 @@ pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Point2>> {
         obj,
         name,
         "(N, 2) or (N, 1, 2)",
-        |s| match s {
-            [_, 2] => Some(None),
-            [_, 1, 2] => Some(Some(1)),
-            _ => None,
-        },
+        |s| matches!(s, [_, 2] | [_, 1, 2]),
         |v| {
             v.rows()
                 .into_iter()
@@ -121,7 +123,7 @@ pub fn matrix(obj: &Bound<'_, PyAny>, name: &str, rows: usize, cols: usize) -> P
         obj,
         name,
         &format!("({rows}, {cols})"),
-        |s| (s == [rows, cols]).then_some(None),
+        |s| s == [rows, cols],
         |v| v.iter().copied().collect(),
     )
 }
