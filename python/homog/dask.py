@@ -29,8 +29,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-import dask
 import dask.bag as db
+from dask.base import compute
 
 from ._homog import RobustResult, estimate_homography_batch
 
@@ -94,8 +94,9 @@ def estimate_many(
     else:
         items = list(collection)
         parts = npartitions or max(1, min(len(items) // 50, 100))
-        bag = db.from_sequence(items, npartitions=parts)
-    outputs = dask.compute(*bag.map_partitions(_solve_partition, options).to_delayed())
+        bag = db.from_sequence(items, npartitions=parts)  # type: ignore[no-untyped-call]
+    mapped = bag.map_partitions(_solve_partition, options)  # type: ignore[no-untyped-call]
+    outputs = compute(*mapped.to_delayed())  # type: ignore[no-untyped-call]
     results: list[RobustResult] = []
     for out in outputs:
         for item in out:

@@ -49,3 +49,9 @@ def test_stubs_reject_wrong_calls(tmp_path: Path, cache: Path) -> None:
 def test_stubtest(tmp_path: Path, cache: Path) -> None:
     run = mypy("mypy.stubtest", "homog._homog", cwd=tmp_path, cache=cache)
     assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_package_passes_mypy_strict(tmp_path: Path, cache: Path) -> None:
+    pytest.importorskip("dask.bag", reason="homog.dask imports dask (pip install '.[test]')")
+    run = mypy("mypy", "--strict", "-p", "homog", cwd=tmp_path, cache=cache)
+    assert run.returncode == 0, run.stdout + run.stderr
