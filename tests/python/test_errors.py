@@ -198,14 +198,11 @@ def test_small_random_sets_have_no_model(seed: int) -> None:
         homog.estimate_homography(rng.uniform(0, 1000, (12, 2)), rng.uniform(0, 1000, (12, 2)))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="homog-core accepts any model with MIN_CONSENSUS = 5 inliers: among 10000 hypotheses on "
-    "100 random points one always finds a 5th point within 3 px by chance (needs a non-randomness "
-    "criterion in the core)",
-)
-def test_pure_random_points_have_no_model() -> None:
-    rng = np.random.default_rng(0)
+@pytest.mark.parametrize("seed", range(5))
+def test_pure_random_points_have_no_model(seed: int) -> None:
+    # the core's chance-aware minimum consensus: 10000 hypotheses always find some 5-inlier
+    # model on 100 random points, which is no consensus
+    rng = np.random.default_rng(seed)
     with pytest.raises((homog.NoConsensusError, homog.DegenerateError)):
         homog.estimate_homography(rng.uniform(0, 1000, (100, 2)), rng.uniform(0, 1000, (100, 2)))
 

@@ -222,6 +222,23 @@ fn pure_noise_has_no_consensus() {
 }
 
 #[test]
+fn random_points_at_the_default_threshold_have_no_consensus() {
+    for seed in 0..5 {
+        let mut rng = homog_core::robust::Rng::new(1000 + seed);
+        let mut pt = || {
+            Point2::new(
+                rng.below(1_000_000) as f64 / 1000.0,
+                rng.below(1_000_000) as f64 / 1000.0,
+            )
+        };
+        let src: Vec<Point2> = (0..100).map(|_| pt()).collect();
+        let dst: Vec<Point2> = (0..100).map(|_| pt()).collect();
+        let e = estimate_homography(&src, &dst, &RobustOptions::default()).unwrap_err();
+        assert!(e.is_no_model(), "seed {seed}: {e}");
+    }
+}
+
+#[test]
 fn invalid_options_and_inputs_are_errors() {
     let p = Problem::generate(50, 0.2, 1.0, 1);
     let bad = [

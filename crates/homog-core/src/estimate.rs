@@ -164,7 +164,8 @@ impl Run<'_> {
                 res.draws
             )));
         };
-        let needed = n.min(MIN_CONSENSUS);
+        let needed =
+            n.min(MIN_CONSENSUS.max(4 + chance_inliers(dst, opts.threshold, res.iterations)));
 
         // Polish: weighted DLT refits until the inlier set stops changing.
         for round in 0..POLISH_MAX_ROUNDS {
@@ -282,4 +283,39 @@ impl Run<'_> {
             degeneracy,
         })
     }
+}
+
+/// How many inliers beyond the 4 of its sample a model can collect by chance: the smallest
+/// `k` with `P(Poisson(λ) ≥ k) ≤ 0.01 / iterations` (Bonferroni over the hypotheses tried),
+/// where `λ = (N − 4)·p` and `p = π t² / A` is the chance that a uniformly placed destination
+/// point (bounding box area `A`) lands within the threshold of a model's prediction. A model
+/// with no more support than this is no consensus (the non-randomness idea of PROSAC, Chum &
+/// Matas 2005).
+fn chance_inliers(dst: &[Point2], threshold: f64, iterations: usize) -> usize {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for p in dst {
+        x0 = x0.min(p.x);
+        x1 = x1.max(p.x);
+        y0 = y0.min(p.y);
+        y1 = y1.max(p.y);
+    }
+    let area = ((x1 - x0) * (y1 - y0)).max(f64::MIN_POSITIVE);
+    let p = (std::f64::consts::PI * threshold * threshold / area).min(1.0);
+    let lambda = dst.len().saturating_sub(4) as f64 * p;
+    let alpha = 0.01 / iterations.max(1) as f64;
+    // P(X ≥ k) = 1 − Σ_{j<k} e^{−λ} λ^j / j!
+    let mut term = (-lambda).exp();
+    let mut cdf = term;
+    let mut k = 1usize;
+    while 1.0 - cdf > alpha && k < dst.len() {
+        term *= lambda / k as f64;
+        cdf += term;
+        k += 1;
+    }
+    k
 }

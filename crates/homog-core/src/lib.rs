@@ -46,6 +46,11 @@ mod types;
 /// Warping an image by a homography (bilinear, inverse mapping): [`warp::warp_image`].
 pub mod warp;
 
+/// The README's Rust example, compiled and run as a doc-test.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
+
 pub use error::{Error, Result};
 pub use estimate::{estimate_homography, MIN_CONSENSUS};
 pub use homography::{Homography, Normalization, H33_RELATIVE_TOLERANCE};
