@@ -14,5 +14,5 @@ PY=${PYTHON:-python3}
 .venv/bin/python -m pip install -q ".[test]"
 .venv/bin/python -m pytest -q tests/python
 
-echo "== cargo test --benches (each bench once, as a smoke test)"
-cargo test --benches
+echo "== cargo test --workspace --benches (each bench once, as a smoke test)"
+cargo test --workspace --benches
