@@ -8,9 +8,9 @@ use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::refine::{refine_impl, RefineOptions};
 use crate::robust::{
-    assess, off_line_count, refit, run, Isa, LoScratch, LoopConfig, MagsacScorer, MsacScorer,
-    ProsacSampler, RansacScorer, RobustMethod, RobustOptions, RobustReport, Scorer, SoaData,
-    UniformSampler, OFF_LINE_FACTOR, POLISH_MAX_ROUNDS,
+    assess, refit, run, Isa, LoScratch, LoopConfig, MagsacScorer, MsacScorer, ProsacSampler,
+    RansacScorer, RobustMethod, RobustOptions, RobustReport, Scorer, SoaData, UniformSampler,
+    POLISH_MAX_ROUNDS,
 };
 use crate::types::{check_per_point, validate_correspondences, Point2};
 
@@ -168,6 +168,7 @@ impl Run<'_> {
             n.min(MIN_CONSENSUS.max(4 + chance_inliers(dst, opts.threshold, res.iterations)));
 
         // Polish: weighted DLT refits until the inlier set stops changing.
+        let hn_loop = hn;
         for round in 0..POLISH_MAX_ROUNDS {
             scratch.eval(cfg.isa, &hn, d);
             std::mem::swap(&mut scratch.mask, &mut scratch.mask_prev);
@@ -183,15 +184,6 @@ impl Run<'_> {
                 break;
             };
             let stable = round > 0 && scratch.mask == scratch.mask_prev;
-            // Never let the polish slide onto a collinear consensus (the loop's model was not).
-            scratch.eval(cfg.isa, &r.h, d);
-            let t2 = scorer.threshold_sq();
-            for (m, r2) in scratch.mask.iter_mut().zip(&scratch.r2) {
-                *m = *r2 < t2;
-            }
-            if off_line_count(&d.u, &d.v, &scratch.mask, OFF_LINE_FACTOR * t2.sqrt()) < 2 {
-                break;
-            }
             hn = r.h;
             if stable {
                 break;
@@ -240,11 +232,34 @@ impl Run<'_> {
         for (k, r2) in scratch.r2.iter().enumerate() {
             scratch.mask[k] = *r2 < t2;
         }
-        let degeneracy = assess(&d.u, &d.v, &scratch.mask, &eigenvalues, t2.sqrt(), td.scale)?;
+        let mut degeneracy = assess(&d.u, &d.v, &scratch.mask, &eigenvalues, t2.sqrt(), td.scale);
+        if degeneracy.is_err() && hn != hn_loop {
+            // The polish slid onto a degenerate consensus (the loop's model was checked not to be
+            // one): fall back to the loop's model.
+            hn = hn_loop;
+            h = Homography::from_matrix(to_pixels(&hn))
+                .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
+            hv = to_normalized(&h);
+            num_inliers = mask_of(&hv, &mut scratch, &mut inliers);
+            let eig = refit(
+                cfg.isa,
+                d,
+                &scratch.r2,
+                scorer,
+                &mut scratch.mask,
+                &hv,
+                true,
+            )
+            .map_or([0.0; 9], |r| r.eigenvalues);
+            degeneracy = assess(&d.u, &d.v, &scratch.mask, &eig, t2.sqrt(), td.scale);
+        }
+        let degeneracy = degeneracy?;
 
         if opts.refine && num_inliers > 4 {
             let ro = RefineOptions {
                 max_iterations: POLISH_LM_ITERATIONS,
+                // a relative cost change of 1e-8 moves H far less than the noise does
+                tolerance: 1e-8,
                 ..RefineOptions::default()
             };
             let (si, di): (Vec<Point2>, Vec<Point2>) = inliers

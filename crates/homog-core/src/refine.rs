@@ -355,14 +355,24 @@ pub(crate) fn refine_impl(
                 continue;
             };
             let delta = chol.solve(&(-g));
+            // Gauss–Newton's predicted decrease of the cost (½·Σρ scale: −gᵀδ): below the
+            // tolerance the minimum is reached, and no trial needs to be evaluated.
+            let predicted = -g.dot(&delta);
+            if predicted <= opts.tolerance * cur.cost {
+                converged = true;
+                break;
+            }
             let mut trial = hn;
             for (i, &k) in free.iter().enumerate() {
                 trial[(k / 3, k % 3)] += delta[i];
             }
-            match prob.eval(&trial, false) {
+            // Evaluated with its Jacobian: an accepted step is the next linearisation point,
+            // so no second pass is needed (the first trial is accepted almost always).
+            match prob.eval(&trial, true) {
                 Some(t) if t.cost < cur.cost => {
                     let rel = (cur.cost - t.cost) / cur.cost.max(1e-300);
                     hn = trial;
+                    cur = t;
                     lambda = (lambda * 0.1).max(1e-12);
                     improved = true;
                     if rel < opts.tolerance || delta.norm() < 1e-14 {
@@ -373,9 +383,6 @@ pub(crate) fn refine_impl(
                 _ => lambda *= 10.0,
             }
         }
-        cur = prob.eval(&hn, true).ok_or(Error::Numerical {
-            stage: "LM refinement",
-        })?;
         if !improved || converged {
             converged = true;
             break;

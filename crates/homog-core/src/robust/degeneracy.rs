@@ -21,31 +21,28 @@ pub const CONDITIONING_TOLERANCE: f64 = 1e-6;
 /// RMS spread (in thresholds) below which the consensus set is too concentrated.
 pub const SPREAD_FACTOR: f64 = 2.0;
 
-/// Total-least-squares line through the masked points (`keep(i)`): (centroid, unit normal).
+/// Total-least-squares line through the points where `keep(i)`: (centroid, unit normal). One
+/// branch-free pass of raw moments — the callers' coordinates are Hartley-normalised (centred,
+/// unit scale), where raw moments lose nothing.
 fn tls_line(u: &[f64], v: &[f64], keep: impl Fn(usize) -> bool) -> Option<([f64; 2], [f64; 2])> {
-    let (mut n, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    let (mut n, mut sx, mut sy, mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for i in 0..u.len() {
-        if keep(i) {
-            n += 1.0;
-            cx += u[i];
-            cy += v[i];
-        }
+        let w = if keep(i) { 1.0 } else { 0.0 };
+        let (x, y) = (u[i], v[i]);
+        n += w;
+        sx += w * x;
+        sy += w * y;
+        sxx += w * x * x;
+        sxy += w * x * y;
+        syy += w * y * y;
     }
     if n < 2.0 {
         return None;
     }
-    let (cx, cy) = (cx / n, cy / n);
-    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for i in 0..u.len() {
-        if keep(i) {
-            let (dx, dy) = (u[i] - cx, v[i] - cy);
-            sxx += dx * dx;
-            sxy += dx * dy;
-            syy += dy * dy;
-        }
-    }
-    // direction of the largest eigenvalue of [[sxx, sxy], [sxy, syy]]
-    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let (cx, cy) = (sx / n, sy / n);
+    let (cxx, cxy, cyy) = (sxx / n - cx * cx, sxy / n - cx * cy, syy / n - cy * cy);
+    // direction of the largest eigenvalue of [[cxx, cxy], [cxy, cyy]]
+    let theta = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
     let (dx, dy) = (theta.cos(), theta.sin());
     Some(([cx, cy], [-dy, dx]))
 }

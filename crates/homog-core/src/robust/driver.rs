@@ -138,10 +138,14 @@ pub(crate) fn run<S: Scorer, Smp: Sampler>(
                         };
                         match score(cfg.isa, &r.h, d, scorer, best_cost, None) {
                             Outcome::Scored { cost, inliers } if cost < best_cost => {
+                                let same_support = inliers == best_inliers;
                                 best_h = Some(r.h);
                                 best_cost = cost;
                                 best_inliers = inliers;
                                 cur = r.h;
+                                if same_support {
+                                    break; // the inlier set is settled: a refit would repeat it
+                                }
                             }
                             _ => break,
                         }

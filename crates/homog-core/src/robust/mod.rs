@@ -27,7 +27,7 @@ mod scorer;
 mod sprt;
 mod termination;
 
-pub(crate) use degeneracy::{assess, off_line_count};
+pub(crate) use degeneracy::assess;
 pub use degeneracy::{CONDITIONING_TOLERANCE, OFF_LINE_FACTOR, SPREAD_FACTOR};
 pub(crate) use driver::{run, LoopConfig};
 pub use kernel::{msac_score, Isa, SoaData};

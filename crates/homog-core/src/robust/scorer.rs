@@ -15,6 +15,7 @@ pub trait Scorer: Copy + Send + Sync {
     /// The squared inlier threshold `t²`.
     fn threshold_sq(&self) -> f64;
     /// Weight of an inlier in the weighted polish (1 for hard scorers).
+    #[inline(always)]
     fn weight(&self, r2: f64) -> f64 {
         if r2 < self.threshold_sq() {
             1.0
@@ -90,6 +91,7 @@ impl Scorer for MagsacScorer {
     fn threshold_sq(&self) -> f64 {
         self.threshold_sq
     }
+    #[inline(always)]
     fn weight(&self, r2: f64) -> f64 {
         if r2 < self.threshold_sq {
             let q = 1.0 - r2 / self.threshold_sq;
