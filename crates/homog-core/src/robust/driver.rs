@@ -33,11 +33,6 @@ pub(crate) struct LoopResult {
     pub stop: StopReason,
 }
 
-/// Multiplier on the statistical number of draws (PoseLib's `dyn_num_trials_mult` is 3 too):
-/// the bound assumes the best model's inliers are the true ones, which on ambiguous real pairs
-/// (homogr ExtremeZoom) they are not until late.
-pub(crate) const DRAWS_SAFETY_FACTOR: usize = 3;
-
 /// Samples drawn from the current inliers to estimate how often an all-inlier sample passes.
 const PASS_RATE_SAMPLES: usize = 64;
 
@@ -169,8 +164,12 @@ pub(crate) fn run<S: Scorer, Smp: Sampler>(
                 // An all-inlier sample is useful only if it passes the sample checks; on clustered
                 // or nearly collinear real inlier sets many do not, so estimate that rate.
                 let pass = inlier_pass_rate(d, &scratch.mask, &mut inlier_idx, &mut check_rng);
-                let k = required_iterations(w, cfg.confidence, sprt.acceptance() * pass);
-                needed_draws = needed_draws.min(k.saturating_mul(DRAWS_SAFETY_FACTOR));
+                // The bound assumes the best model's inliers are the true ones; with few of them
+                // the ratio is uncertain (ambiguous real pairs such as homogr ExtremeZoom), so
+                // use its lower bound, w − 2·sd(w), floored at w/2.
+                let w_low = (w - 2.0 * (w * (1.0 - w) / n as f64).sqrt()).max(0.5 * w);
+                let k = required_iterations(w_low, cfg.confidence, sprt.acceptance() * pass);
+                needed_draws = needed_draws.min(k);
             }
         }
     };
