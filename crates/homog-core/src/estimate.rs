@@ -65,28 +65,53 @@ pub fn estimate_homography(
     let ts = side(src, "source")?;
     let td = side(dst, "destination")?;
 
+    // Buffers are reused across calls on the same thread: fresh N-sized allocations on every
+    // call cost page faults once glibc has returned the heap top to the OS (FLOOR.md).
+    WORKSPACE.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut ws) => solve(src, dst, opts, &ts, &td, &mut ws),
+        Err(_) => solve(src, dst, opts, &ts, &td, &mut Workspace::default()),
+    })
+}
+
+/// Per-thread buffers of [`estimate_homography`].
+#[derive(Default)]
+struct Workspace {
+    d: SoaData,
+    order: Vec<usize>,
+    scratch: LoScratch,
+}
+
+thread_local! {
+    static WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::new(Workspace::default());
+}
+
+fn solve(
+    src: &[Point2],
+    dst: &[Point2],
+    opts: &RobustOptions<'_>,
+    ts: &Similarity,
+    td: &Similarity,
+    ws: &mut Workspace,
+) -> Result<RobustReport> {
+    let n = src.len();
+    let Workspace { d, order, scratch } = ws;
     // PROSAC works on data sorted best first; `order[k]` is the input index of row k.
-    let order: Vec<usize> = match opts.quality {
-        Some(q) => {
-            let mut o: Vec<usize> = (0..n).collect();
-            o.sort_by(|&a, &b| q[b].total_cmp(&q[a]).then(a.cmp(&b)));
-            o
-        }
-        None => (0..n).collect(),
-    };
-    let mut d = SoaData {
-        x: Vec::with_capacity(n),
-        y: Vec::with_capacity(n),
-        u: Vec::with_capacity(n),
-        v: Vec::with_capacity(n),
-    };
-    for &i in &order {
+    order.clear();
+    order.extend(0..n);
+    if let Some(q) = opts.quality {
+        order.sort_by(|&a, &b| q[b].total_cmp(&q[a]).then(a.cmp(&b)));
+    }
+    for v in [&mut d.x, &mut d.y, &mut d.u, &mut d.v] {
+        v.clear();
+    }
+    for &i in order.iter() {
         let (s, t) = (ts.apply(src[i]), td.apply(dst[i]));
         d.x.push(s.x);
         d.y.push(s.y);
         d.u.push(t.x);
         d.v.push(t.y);
     }
+    scratch.resize(n);
     let t_n = opts.threshold * td.scale;
     let t2 = t_n * t_n;
     let cfg = LoopConfig {
@@ -100,17 +125,19 @@ pub fn estimate_homography(
     let run = Run {
         src,
         dst,
-        d: &d,
-        order: &order,
+        d,
+        order,
         cfg: &cfg,
         opts,
-        ts: &ts,
-        td: &td,
+        ts,
+        td,
     };
     match opts.method {
-        RobustMethod::Ransac => run.finish(RansacScorer { threshold_sq: t2 }),
-        RobustMethod::Msac | RobustMethod::LoRansac => run.finish(MsacScorer { threshold_sq: t2 }),
-        RobustMethod::Magsac => run.finish(MagsacScorer { threshold_sq: t2 }),
+        RobustMethod::Ransac => run.finish(RansacScorer { threshold_sq: t2 }, scratch),
+        RobustMethod::Msac | RobustMethod::LoRansac => {
+            run.finish(MsacScorer { threshold_sq: t2 }, scratch)
+        }
+        RobustMethod::Magsac => run.finish(MagsacScorer { threshold_sq: t2 }, scratch),
     }
 }
 
@@ -127,7 +154,7 @@ struct Run<'a> {
 }
 
 impl Run<'_> {
-    fn finish<S: Scorer>(&self, scorer: S) -> Result<RobustReport> {
+    fn finish<S: Scorer>(&self, scorer: S, scratch: &mut LoScratch) -> Result<RobustReport> {
         let Run {
             src,
             dst,
@@ -139,14 +166,13 @@ impl Run<'_> {
             td,
         } = *self;
         let n = d.len();
-        let mut scratch = LoScratch::new(n);
         let res = if opts.quality.is_some() {
             run(
                 d,
                 scorer,
                 &mut ProsacSampler::new(n, opts.seed),
                 cfg,
-                &mut scratch,
+                scratch,
             )
         } else {
             run(
@@ -154,7 +180,7 @@ impl Run<'_> {
                 scorer,
                 &mut UniformSampler::new(n, opts.seed),
                 cfg,
-                &mut scratch,
+                scratch,
             )
         };
         let Some(mut hn) = res.h else {
@@ -211,7 +237,7 @@ impl Run<'_> {
             count
         };
         let mut hv = to_normalized(&h);
-        let mut num_inliers = mask_of(&hv, &mut scratch, &mut inliers);
+        let mut num_inliers = mask_of(&hv, scratch, &mut inliers);
         if num_inliers < needed {
             return Err(Error::NoConsensus {
                 iterations: res.iterations,
@@ -240,7 +266,7 @@ impl Run<'_> {
             h = Homography::from_matrix(to_pixels(&hn))
                 .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
             hv = to_normalized(&h);
-            num_inliers = mask_of(&hv, &mut scratch, &mut inliers);
+            num_inliers = mask_of(&hv, scratch, &mut inliers);
             let eig = refit(
                 cfg.isa,
                 d,
@@ -271,7 +297,7 @@ impl Run<'_> {
             if let Ok(r) = refine_impl(&si, &di, &h, &ro, false) {
                 let hv2 = to_normalized(&r.h);
                 let mut new_inliers = vec![false; n];
-                let count = mask_of(&hv2, &mut scratch, &mut new_inliers);
+                let count = mask_of(&hv2, scratch, &mut new_inliers);
                 if count >= num_inliers {
                     h = r.h;
                     hv = hv2;

@@ -81,7 +81,6 @@ pub(crate) fn run<S: Scorer, Smp: Sampler>(
     // probability w⁴ per draw, whether or not other samples fail the checks.
     let mut needed_draws = usize::MAX;
     let mut idx = [0usize; 4];
-    let mut inlier_idx: Vec<usize> = Vec::with_capacity(n);
     let mut check_rng = Rng::new(0x0C4E_C4ED);
     let stop = loop {
         if draws >= needed_draws && iterations >= cfg.min_iterations {
@@ -163,7 +162,8 @@ pub(crate) fn run<S: Scorer, Smp: Sampler>(
                 sprt.set_epsilon(w);
                 // An all-inlier sample is useful only if it passes the sample checks; on clustered
                 // or nearly collinear real inlier sets many do not, so estimate that rate.
-                let pass = inlier_pass_rate(d, &scratch.mask, &mut inlier_idx, &mut check_rng);
+                let pass =
+                    inlier_pass_rate(d, &scratch.mask, &mut scratch.inlier_idx, &mut check_rng);
                 // The bound assumes the best model's inliers are the true ones; with few of them
                 // the ratio is uncertain (ambiguous real pairs such as homogr ExtremeZoom), so
                 // use its lower bound, w − 2·sd(w), floored at w/2.

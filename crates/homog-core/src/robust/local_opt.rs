@@ -103,19 +103,26 @@ fn inverse_iteration(m: &SMatrix<f64, 9, 9>, warm: &[f64; 9]) -> Option<[f64; 9]
 }
 
 /// Scratch buffers of the LO and polish steps, allocated once per run.
+#[derive(Default)]
 pub(crate) struct LoScratch {
     pub r2: Vec<f64>,
     pub mask: Vec<bool>,
     pub mask_prev: Vec<bool>,
+    /// Indices of the current inliers (the pass-rate estimate).
+    pub inlier_idx: Vec<usize>,
 }
 
 impl LoScratch {
-    pub fn new(n: usize) -> Self {
-        LoScratch {
-            r2: vec![0.0; n],
-            mask: vec![false; n],
-            mask_prev: vec![false; n],
-        }
+    /// Size every buffer for `n` data, reusing the allocations of an earlier run.
+    pub fn resize(&mut self, n: usize) {
+        self.r2.clear();
+        self.r2.resize(n, 0.0);
+        self.mask.clear();
+        self.mask.resize(n, false);
+        self.mask_prev.clear();
+        self.mask_prev.resize(n, false);
+        self.inlier_idx.clear();
+        self.inlier_idx.reserve(n);
     }
 
     /// Residuals of `h` into `self.r2`.
