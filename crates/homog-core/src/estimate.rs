@@ -8,9 +8,9 @@ use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::refine::{refine_impl, RefineOptions};
 use crate::robust::{
-    assess, refit, run, Isa, LoScratch, LoopConfig, MagsacScorer, MsacScorer, ProsacSampler,
-    RansacScorer, RobustMethod, RobustOptions, RobustReport, Scorer, SoaData, UniformSampler,
-    POLISH_MAX_ROUNDS,
+    assess, refit, run, Degeneracy, Isa, LoScratch, LoopConfig, MagsacScorer, MsacScorer,
+    ProsacSampler, RansacScorer, RobustMethod, RobustOptions, RobustReport, Scorer, SoaData,
+    UniformSampler, POLISH_MAX_ROUNDS,
 };
 use crate::types::{check_per_point, validate_correspondences, Point2};
 
@@ -244,40 +244,22 @@ impl Run<'_> {
                 needed,
             });
         }
-        // One full eigen-decomposition on the final inlier set, for the degeneracy verdict.
-        let eigenvalues = refit(
-            cfg.isa,
-            d,
-            &scratch.r2,
-            scorer,
-            &mut scratch.mask,
-            &hv,
-            true,
-        )
-        .map_or([0.0; 9], |r| r.eigenvalues);
-        for (k, r2) in scratch.r2.iter().enumerate() {
-            scratch.mask[k] = *r2 < t2;
-        }
-        let mut degeneracy = assess(&d.u, &d.v, &scratch.mask, &eigenvalues, t2.sqrt(), td.scale);
+        // The degeneracy verdict of a model whose residuals are in `scratch.r2`: one full
+        // eigen-decomposition of its inliers' DLT normal matrix (the refit also writes their mask).
+        let verdict = |hv: &[f64; 9], scratch: &mut LoScratch| -> Result<Degeneracy> {
+            let eig = refit(cfg.isa, d, &scratch.r2, scorer, &mut scratch.mask, hv, true)
+                .map_or([0.0; 9], |r| r.eigenvalues);
+            assess(&d.u, &d.v, &scratch.mask, &eig, t2.sqrt(), td.scale)
+        };
+        let mut degeneracy = verdict(&hv, scratch);
         if degeneracy.is_err() && hn != hn_loop {
             // The polish slid onto a degenerate consensus (the loop's model was checked not to be
             // one): fall back to the loop's model.
-            hn = hn_loop;
-            h = Homography::from_matrix(to_pixels(&hn))
+            h = Homography::from_matrix(to_pixels(&hn_loop))
                 .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
             hv = to_normalized(&h);
             num_inliers = mask_of(&hv, scratch, &mut inliers);
-            let eig = refit(
-                cfg.isa,
-                d,
-                &scratch.r2,
-                scorer,
-                &mut scratch.mask,
-                &hv,
-                true,
-            )
-            .map_or([0.0; 9], |r| r.eigenvalues);
-            degeneracy = assess(&d.u, &d.v, &scratch.mask, &eig, t2.sqrt(), td.scale);
+            degeneracy = verdict(&hv, scratch);
         }
         let degeneracy = degeneracy?;
 
