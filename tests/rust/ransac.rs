@@ -290,6 +290,4 @@ fn invalid_options_and_inputs_are_errors() {
         estimate_homography(&p.src[..3], &p.dst[..3], &RobustOptions::default()),
         Err(Error::TooFewPoints { .. })
     ));
-    let h = Homography::identity();
-    let _ = h;
 }

@@ -14,7 +14,8 @@ use crate::robust::{
 };
 use crate::types::{check_per_point, validate_correspondences, Point2};
 
-/// Minimum consensus: a model needs `min(N, MIN_CONSENSUS)` inliers.
+/// Minimum consensus: a model needs `min(N, max(MIN_CONSENSUS, 4 + k))` inliers, where `k` is
+/// the support chance alone would give it (see `chance_inliers`).
 pub const MIN_CONSENSUS: usize = 5;
 /// Scatter flatness `λmin/λmax` at or below which the input counts as exactly collinear.
 const COLLINEAR_FLATNESS: f64 = 1e-18;

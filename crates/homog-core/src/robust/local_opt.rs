@@ -1,7 +1,9 @@
 //! Local optimisation and polish: a weighted DLT refit on the current inlier set, through the
-//! 9×9 normal matrix `Σ wᵢ aᵢaᵢᵀ` of the (globally Hartley-normalised) design rows and its
-//! smallest eigenvector (nalgebra `SymmetricEigen`). Used on every new best (LO-RANSAC, Chum,
-//! Matas & Kittler 2003) and, iterated until the inlier set stops changing, as the final polish.
+//! 9×9 normal matrix `Σ wᵢ aᵢaᵢᵀ` of the (globally Hartley-normalised) design rows (built from
+//! four moment sums by the kernel) and its smallest eigenvector — by inverse iteration from the
+//! current model, or nalgebra's `SymmetricEigen` when the eigenvalues are wanted (the degeneracy
+//! verdict). Used on every new best (LO-RANSAC, Chum, Matas & Kittler 2003) and, iterated until
+//! the inlier set stops changing, as the final polish.
 
 use nalgebra::{SMatrix, SymmetricEigen};
 
