@@ -71,3 +71,32 @@ fn homogr_robust_estimate_within_5px() {
     // aim of ≤ 1.2 px is not reached yet, so this guards the current level.
     assert!(median <= 1.45, "median {median}");
 }
+
+/// Seed sensitivity per pair (a diagnostic, not a gate):
+/// `cargo test --release -p homog-tests -- homogr_seed_sweep --ignored --nocapture`
+#[test]
+#[ignore = "diagnostic, run by hand"]
+fn homogr_seed_sweep() {
+    let Some(pairs) = load_homogr() else { return };
+    for p in &pairs {
+        let mut bad = 0;
+        let mut errs = vec![];
+        for seed in 0..24 {
+            let o = RobustOptions {
+                seed,
+                ..Default::default()
+            };
+            let e =
+                estimate_homography(&p.x1, &p.x2, &o).map_or(99.0, |r| p.validation_error(&r.h));
+            if e > 5.0 {
+                bad += 1;
+            }
+            errs.push(e);
+        }
+        errs.sort_by(f64::total_cmp);
+        eprintln!(
+            "{:>16}: median {:.3} worst {:.3} bad {bad}/24",
+            p.name, errs[12], errs[23]
+        );
+    }
+}

@@ -6,11 +6,10 @@ use nalgebra::Matrix3;
 use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
-use crate::refine::{refine_impl, RefineOptions};
 use crate::robust::{
-    assess, refit, run, Degeneracy, Isa, LoScratch, LoopConfig, MagsacScorer, MsacScorer,
-    ProsacSampler, RansacScorer, RobustMethod, RobustOptions, RobustReport, Scorer, SoaData,
-    UniformSampler, POLISH_MAX_ROUNDS,
+    assess, cost_of, eigenvalues, lm_forward, normal_matrix, refit, run, Degeneracy, Isa,
+    LoScratch, LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer,
+    RobustMethod, RobustOptions, RobustReport, Scorer, SoaData, UniformSampler, POLISH_MAX_ROUNDS,
 };
 use crate::types::{check_per_point, validate_correspondences, Point2};
 
@@ -105,13 +104,19 @@ fn solve(
     for v in [&mut d.x, &mut d.y, &mut d.u, &mut d.v] {
         v.clear();
     }
-    for &i in order.iter() {
-        let (s, t) = (ts.apply(src[i]), td.apply(dst[i]));
-        d.x.push(s.x);
-        d.y.push(s.y);
-        d.u.push(t.x);
-        d.v.push(t.y);
-    }
+    let fill = |out: &mut Vec<f64>, pts: &[Point2], t: &Similarity, y: bool| {
+        let (c, k) = (if y { t.centre.y } else { t.centre.x }, t.scale);
+        let coord = |p: &Point2| k * (if y { p.y } else { p.x } - c);
+        if opts.quality.is_some() {
+            out.extend(order.iter().map(|&i| coord(&pts[i])));
+        } else {
+            out.extend(pts.iter().map(coord));
+        }
+    };
+    fill(&mut d.x, src, ts, false);
+    fill(&mut d.y, src, ts, true);
+    fill(&mut d.u, dst, td, false);
+    fill(&mut d.v, dst, td, true);
     scratch.resize(n);
     let t_n = opts.threshold * td.scale;
     let t2 = t_n * t_n;
@@ -124,7 +129,6 @@ fn solve(
         isa: Isa::detect(),
     };
     let run = Run {
-        src,
         dst,
         d,
         order,
@@ -144,7 +148,6 @@ fn solve(
 
 /// Everything the loop and the polish need, resolved once.
 struct Run<'a> {
-    src: &'a [Point2],
     dst: &'a [Point2],
     d: &'a SoaData,
     order: &'a [usize],
@@ -157,7 +160,6 @@ struct Run<'a> {
 impl Run<'_> {
     fn finish<S: Scorer>(&self, scorer: S, scratch: &mut LoScratch) -> Result<RobustReport> {
         let Run {
-            src,
             dst,
             d,
             order,
@@ -193,106 +195,77 @@ impl Run<'_> {
         };
         let needed =
             n.min(MIN_CONSENSUS.max(4 + chance_inliers(dst, opts.threshold, res.iterations)));
+        let isa = cfg.isa;
 
-        // Polish: weighted DLT refits until the inlier set stops changing.
+        // Polish: weighted DLT refits until the inlier set stops changing. `scratch.inl` holds
+        // the inliers of `hn` (and `scratch.r2` its residuals) after every round.
         let hn_loop = hn;
-        for round in 0..POLISH_MAX_ROUNDS {
-            scratch.eval(cfg.isa, &hn, d);
-            std::mem::swap(&mut scratch.mask, &mut scratch.mask_prev);
-            let Some(r) = refit(
-                cfg.isa,
-                d,
-                &scratch.r2,
-                scorer,
-                &mut scratch.mask,
-                &hn,
-                false,
-            ) else {
+        if !res.inliers_current {
+            scratch.eval_inliers(isa, &hn, d, scorer);
+        }
+        let mut normal = None;
+        for _ in 0..POLISH_MAX_ROUNDS {
+            let Some(r) = refit(isa, &scratch.inl, &hn) else {
                 break;
             };
-            let stable = round > 0 && scratch.mask == scratch.mask_prev;
+            std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
+            scratch.eval_inliers(isa, &r.h, d, scorer);
             hn = r.h;
-            if stable {
-                break;
+            normal = Some(r.normal);
+            if scratch.inl.same_rows(&scratch.inl_alt) {
+                break; // refitting the same set would give the same model
             }
         }
         let to_pixels =
             |h: &[f64; 9]| td.inverse_matrix() * Matrix3::from_row_slice(h) * ts.matrix();
-        let to_normalized = |h: &Homography| -> [f64; 9] {
-            let m = td.matrix() * h.matrix() * ts.inverse_matrix();
-            std::array::from_fn(|i| m[(i / 3, i % 3)])
-        };
-        let mut h = Homography::from_matrix(to_pixels(&hn))
-            .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
-        let t2 = scorer.threshold_sq();
-        // Inlier mask (input order) and count of a normalised-frame model, through the kernel.
-        let mut inliers = vec![false; n];
-        let mask_of = |hv: &[f64; 9], scratch: &mut LoScratch, inliers: &mut [bool]| -> usize {
-            scratch.eval(cfg.isa, hv, d);
-            let mut count = 0;
-            for (k, &i) in order.iter().enumerate() {
-                let inl = scratch.r2[k] < t2;
-                inliers[i] = inl;
-                count += usize::from(inl);
-            }
-            count
-        };
-        let mut hv = to_normalized(&h);
-        let mut num_inliers = mask_of(&hv, scratch, &mut inliers);
-        if num_inliers < needed {
+        let singular = || Error::degenerate("the consensus set gives a singular homography");
+        if scratch.inl.len < needed {
             return Err(Error::NoConsensus {
                 iterations: res.iterations,
                 needed,
             });
         }
-        // The degeneracy verdict of a model whose residuals are in `scratch.r2`: one full
-        // eigen-decomposition of its inliers' DLT normal matrix (the refit also writes their mask).
-        let verdict = |hv: &[f64; 9], scratch: &mut LoScratch| -> Result<Degeneracy> {
-            let eig = refit(cfg.isa, d, &scratch.r2, scorer, &mut scratch.mask, hv, true)
-                .map_or([0.0; 9], |r| r.eigenvalues);
-            assess(&d.u, &d.v, &scratch.mask, &eig, t2.sqrt(), td.scale)
+        // The degeneracy verdict of the model whose inliers are in `scratch.inl`, with the
+        // eigenvalues of their DLT normal matrix (the last refit's when it was fitted on them).
+        let t_n = scorer.threshold_sq().sqrt();
+        let verdict = |scratch: &LoScratch, normal: Option<Matrix9>| -> Result<Degeneracy> {
+            let m = normal.unwrap_or_else(|| normal_matrix(isa, &scratch.inl));
+            assess(isa, &scratch.inl, &eigenvalues(&m), t_n, td.scale)
         };
-        let mut degeneracy = verdict(&hv, scratch);
+        let stable = scratch.inl.same_rows(&scratch.inl_alt);
+        let mut degeneracy = verdict(scratch, normal.filter(|_| stable));
         if degeneracy.is_err() && hn != hn_loop {
             // The polish slid onto a degenerate consensus (the loop's model was checked not to be
             // one): fall back to the loop's model.
-            h = Homography::from_matrix(to_pixels(&hn_loop))
-                .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
-            hv = to_normalized(&h);
-            num_inliers = mask_of(&hv, scratch, &mut inliers);
-            degeneracy = verdict(&hv, scratch);
+            hn = hn_loop;
+            scratch.eval_inliers(isa, &hn, d, scorer);
+            degeneracy = verdict(scratch, None);
         }
         let degeneracy = degeneracy?;
 
-        if opts.refine && num_inliers > 4 {
-            let ro = RefineOptions {
-                max_iterations: POLISH_LM_ITERATIONS,
-                // a relative cost change of 1e-8 moves H far less than the noise does
-                tolerance: 1e-8,
-                ..RefineOptions::default()
-            };
-            let (si, di): (Vec<Point2>, Vec<Point2>) = inliers
-                .iter()
-                .enumerate()
-                .filter(|(_, m)| **m)
-                .map(|(i, _)| (src[i], dst[i]))
-                .unzip();
-            if let Ok(r) = refine_impl(&si, &di, &h, &ro, false) {
-                let hv2 = to_normalized(&r.h);
-                let mut new_inliers = vec![false; n];
-                let count = mask_of(&hv2, scratch, &mut new_inliers);
-                if count >= num_inliers {
-                    h = r.h;
-                    hv = hv2;
-                    inliers = new_inliers;
-                    num_inliers = count;
+        if opts.refine {
+            if let Some(hl) = lm_forward(isa, &scratch.inl, &hn, POLISH_LM_ITERATIONS) {
+                // keep the polished model unless it loses inliers
+                let count = scratch.inl.len;
+                std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
+                std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
+                if scratch.eval_inliers(isa, &hl, d, scorer) >= count {
+                    hn = hl;
+                } else {
+                    std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
+                    std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
                 }
             }
         }
-        // Score (normalised frame, as the loop scored) and RMS (pixels) of the final model.
-        scratch.eval(cfg.isa, &hv, d);
-        let score: f64 = scratch.r2.iter().map(|r2| scorer.cost(*r2)).sum();
-        let ss: f64 = scratch.r2.iter().filter(|r2| **r2 < t2).sum();
+        let h = Homography::from_matrix(to_pixels(&hn)).map_err(|_| singular())?;
+        // Inlier mask (input order), score (normalised frame, as the loop scored) and RMS
+        // (pixels) of the final model, whose residuals are in `scratch.r2`.
+        let mut inliers = vec![false; n];
+        for &k in scratch.inl.rows() {
+            inliers[order[k as usize]] = true;
+        }
+        let num_inliers = scratch.inl.len;
+        let (score, ss, _) = cost_of(&scratch.r2, scorer);
         let rms = (ss / (2 * num_inliers.max(1)) as f64).sqrt() / td.scale;
         Ok(RobustReport {
             h,

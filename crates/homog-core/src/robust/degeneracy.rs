@@ -11,6 +11,8 @@
 //! plus the **spread**: a set whose destination points all sit within a few thresholds of their
 //! centroid cannot fix a perspective map away from it.
 
+use super::inliers::{line_sums, Inliers};
+use super::kernel::Isa;
 use super::report::Degeneracy;
 use crate::error::{Error, Result};
 
@@ -21,76 +23,64 @@ pub const CONDITIONING_TOLERANCE: f64 = 1e-6;
 /// RMS spread (in thresholds) below which the consensus set is too concentrated.
 pub const SPREAD_FACTOR: f64 = 2.0;
 
-/// Total-least-squares line through the points where `keep(i)`: (centroid, unit normal). One
-/// branch-free pass of raw moments — the callers' coordinates are Hartley-normalised (centred,
-/// unit scale), where raw moments lose nothing.
-fn tls_line(u: &[f64], v: &[f64], keep: impl Fn(usize) -> bool) -> Option<([f64; 2], [f64; 2])> {
-    let (mut n, mut sx, mut sy, mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in 0..u.len() {
-        let w = if keep(i) { 1.0 } else { 0.0 };
-        let (x, y) = (u[i], v[i]);
-        n += w;
-        sx += w * x;
-        sy += w * y;
-        sxx += w * x * x;
-        sxy += w * x * y;
-        syy += w * y * y;
-    }
+/// Centroid, unit normal of the total-least-squares line, and the scatter's eigenvalues
+/// `(λmin, λmax)` (per point) from the sums `(n, Σu, Σv, Σu², Σuv, Σv²)`. The callers'
+/// coordinates are Hartley-normalised (centred, unit scale), where raw moments lose nothing.
+fn tls_line(s: &[f64; 6]) -> Option<([f64; 2], [f64; 2], f64, f64)> {
+    let n = s[0];
     if n < 2.0 {
         return None;
     }
-    let (cx, cy) = (sx / n, sy / n);
-    let (cxx, cxy, cyy) = (sxx / n - cx * cx, sxy / n - cx * cy, syy / n - cy * cy);
+    let (cx, cy) = (s[1] / n, s[2] / n);
+    let (cxx, cxy, cyy) = (s[3] / n - cx * cx, s[4] / n - cx * cy, s[5] / n - cy * cy);
     // direction of the largest eigenvalue of [[cxx, cxy], [cxy, cyy]]
     let theta = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
     let (dx, dy) = (theta.cos(), theta.sin());
-    Some(([cx, cy], [-dy, dx]))
+    let half_tr = 0.5 * (cxx + cyy);
+    let r = (0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy).sqrt();
+    Some(([cx, cy], [-dy, dx], (half_tr - r).max(0.0), half_tr + r))
 }
 
-/// Masked points farther than `tol` from their dominant line (after one re-fit of the line on
-/// the near points).
-pub(crate) fn off_line_count(u: &[f64], v: &[f64], mask: &[bool], tol: f64) -> usize {
-    let dist = |c: [f64; 2], nrm: [f64; 2], i: usize| {
-        ((u[i] - c[0]) * nrm[0] + (v[i] - c[1]) * nrm[1]).abs()
-    };
-    let Some((c, nrm)) = tls_line(u, v, |i| mask[i]) else {
+/// Inliers farther than `tol` from their dominant line (after one re-fit of the line on the
+/// near points). Three vectorised passes over the inliers.
+pub(crate) fn off_line_count(isa: Isa, inl: &Inliers, tol: f64) -> usize {
+    let Some((c, nrm, ..)) = tls_line(&line_sums(isa, inl, None).0) else {
         return 0;
     };
-    let (c, nrm) = tls_line(u, v, |i| mask[i] && dist(c, nrm, i) <= tol).unwrap_or((c, nrm));
-    (0..u.len())
-        .filter(|&i| mask[i] && dist(c, nrm, i) > tol)
-        .count()
+    let (c, nrm) =
+        tls_line(&line_sums(isa, inl, Some((c, nrm, tol))).0).map_or((c, nrm), |(c, n, ..)| (c, n));
+    line_sums(isa, inl, Some((c, nrm, tol))).1
 }
 
-/// Assess the consensus set: destination points `(u, v)` where `mask` holds, in a frame where
-/// the threshold is `threshold` and one pixel is `1/scale`, and the DLT eigenvalues (ascending,
-/// σᵢ²) of the set.
+/// Whether at least two inliers lie farther than `tol` from the dominant line — the loop's
+/// test of every new best. One pass decides most sets: if at most one point were beyond `tol`
+/// of some line, the scatter's mean squared distance to that line, hence its `λmin`, would be
+/// at most `((m − 1)·tol² + (diameter + tol)²) / m` (`diameter` bounds every point's distance
+/// from a line passing within `tol` of the others). Only flatter sets pay the exact count.
+pub(crate) fn has_off_line_pair(isa: Isa, inl: &Inliers, tol: f64, diameter: f64) -> bool {
+    let m = inl.len as f64;
+    let Some((_, _, lmin, _)) = tls_line(&line_sums(isa, inl, None).0) else {
+        return false;
+    };
+    if lmin * m > (m - 1.0) * tol * tol + (diameter + tol) * (diameter + tol) {
+        return true;
+    }
+    off_line_count(isa, inl, tol) >= 2
+}
+
+/// Assess the consensus set: its inliers' destination points, in a frame where the threshold
+/// is `threshold` and one pixel is `1/scale`, and the DLT eigenvalues (ascending, σᵢ²) of the set.
 pub(crate) fn assess(
-    u: &[f64],
-    v: &[f64],
-    mask: &[bool],
+    isa: Isa,
+    inl: &Inliers,
     eigenvalues: &[f64; 9],
     threshold: f64,
     scale: f64,
 ) -> Result<Degeneracy> {
-    let n = mask.iter().filter(|m| **m).count();
-    let off = off_line_count(u, v, mask, OFF_LINE_FACTOR * threshold);
-    let (mut cx, mut cy) = (0.0, 0.0);
-    for i in 0..u.len() {
-        if mask[i] {
-            cx += u[i];
-            cy += v[i];
-        }
-    }
-    let k = n.max(1) as f64;
-    let (cx, cy) = (cx / k, cy / k);
-    let mut ss = 0.0;
-    for i in 0..u.len() {
-        if mask[i] {
-            ss += (u[i] - cx) * (u[i] - cx) + (v[i] - cy) * (v[i] - cy);
-        }
-    }
-    let spread_n = (ss / k).sqrt();
+    let n = inl.len;
+    let off = off_line_count(isa, inl, OFF_LINE_FACTOR * threshold);
+    let spread_n = tls_line(&line_sums(isa, inl, None).0)
+        .map_or(0.0, |(_, _, lmin, lmax)| (lmin + lmax).sqrt());
     let (s1, s8, s9) = (
         eigenvalues[8].sqrt(),
         eigenvalues[1].sqrt(),
@@ -126,6 +116,8 @@ pub(crate) fn assess(
 
 #[cfg(test)]
 mod tests {
+    use super::super::kernel::SoaData;
+    use super::super::scorer::MsacScorer;
     use super::*;
 
     #[test]
@@ -134,9 +126,25 @@ mod tests {
         let mut v: Vec<f64> = (0..197).map(|i| 2.0 * f64::from(i) + 10.0).collect();
         u.extend([100.0, 600.0, 900.0]);
         v.extend([300.0, 50.0, 700.0]);
-        let all = vec![true; 200];
-        assert_eq!(off_line_count(&u, &v, &all, 9.0), 3);
-        let line_only: Vec<bool> = (0..200).map(|i| i < 197).collect();
-        assert_eq!(off_line_count(&u, &v, &line_only, 9.0), 0);
+        let d = SoaData {
+            x: u.clone(),
+            y: v.clone(),
+            u,
+            v,
+        };
+        let s = MsacScorer { threshold_sq: 1.0 };
+        let mut inl = Inliers::default();
+        let isa = Isa::detect();
+        inl.gather(isa, &d, &vec![0.0; 200], s);
+        assert_eq!(off_line_count(isa, &inl, 9.0), 3);
+        assert!(has_off_line_pair(isa, &inl, 9.0, 2000.0));
+        let line_only: Vec<f64> = (0..200).map(|i| if i < 197 { 0.0 } else { 2.0 }).collect();
+        inl.gather(isa, &d, &line_only, s);
+        assert_eq!(off_line_count(isa, &inl, 9.0), 0);
+        assert!(!has_off_line_pair(isa, &inl, 9.0, 2000.0));
+        // one point off the line is not enough, however far
+        let one_off: Vec<f64> = (0..200).map(|i| if i < 198 { 0.0 } else { 2.0 }).collect();
+        inl.gather(isa, &d, &one_off, s);
+        assert!(!has_off_line_pair(isa, &inl, 9.0, 2000.0));
     }
 }

@@ -2,8 +2,9 @@
 //! optimisation); monomorphised per method, so the inner loop has no dynamic dispatch and no
 //! allocation: all scratch is sized once per run.
 
-use super::degeneracy::{off_line_count, OFF_LINE_FACTOR};
-use super::kernel::{score, Isa, Outcome, SoaData};
+use super::degeneracy::{has_off_line_pair, OFF_LINE_FACTOR};
+use super::inliers::Inliers;
+use super::kernel::{score, score_into, Isa, Outcome, SoaData};
 use super::local_opt::{refit, LoScratch, LO_MAX_STEPS};
 use super::report::StopReason;
 use super::sampler::{Rng, Sampler};
@@ -31,17 +32,20 @@ pub(crate) struct LoopResult {
     pub draws: usize,
     pub lo_runs: usize,
     pub stop: StopReason,
+    /// Whether the scratch's inlier set (`LoScratch::inl`) is the best model's.
+    pub inliers_current: bool,
 }
+
+/// Standard deviations of the inlier ratio the termination bound subtracts (see `bound`).
+const W_SD: f64 = 1.0;
 
 /// Samples drawn from the current inliers to estimate how often an all-inlier sample passes.
 const PASS_RATE_SAMPLES: usize = 64;
 
-/// Fraction of random 4-subsets of the masked points that pass the minimal solver's checks
-/// (at least `1 / PASS_RATE_SAMPLES`, so the bound stays finite).
-fn inlier_pass_rate(d: &SoaData, mask: &[bool], idx: &mut Vec<usize>, rng: &mut Rng) -> f64 {
-    idx.clear();
-    idx.extend(mask.iter().enumerate().filter(|(_, m)| **m).map(|(i, _)| i));
-    let m = idx.len();
+/// Fraction of random 4-subsets of the inliers that pass the minimal solver's checks (at least
+/// `1 / PASS_RATE_SAMPLES`, so the bound stays finite).
+fn inlier_pass_rate(inl: &Inliers, rng: &mut Rng) -> f64 {
+    let m = inl.len;
     if m < 4 {
         return 1.0;
     }
@@ -56,11 +60,21 @@ fn inlier_pass_rate(d: &SoaData, mask: &[bool], idx: &mut Vec<usize>, rng: &mut 
                 j += 1;
             }
         }
-        let s: [[f64; 2]; 4] = std::array::from_fn(|q| [d.x[idx[k[q]]], d.y[idx[k[q]]]]);
-        let t: [[f64; 2]; 4] = std::array::from_fn(|q| [d.u[idx[k[q]]], d.v[idx[k[q]]]]);
+        let s: [[f64; 2]; 4] = std::array::from_fn(|q| [inl.x[k[q]], inl.y[k[q]]]);
+        let t: [[f64; 2]; 4] = std::array::from_fn(|q| [inl.u[k[q]], inl.v[k[q]]]);
         ok += usize::from(solve_4pt(&s, &t).is_ok());
     }
     (ok.max(1) as f64) / PASS_RATE_SAMPLES as f64
+}
+
+/// The best model so far and what termination knows of it.
+struct Best {
+    h: [f64; 9],
+    cost: f64,
+    inliers: usize,
+    /// Pass rate of minimal samples of its inliers, once computed (lazily, at the first stop
+    /// check: most bests are superseded before the loop could stop on them).
+    pass: Option<f64>,
 }
 
 /// Run the hypothesise-and-verify loop.
@@ -72,19 +86,35 @@ pub(crate) fn run<S: Scorer, Smp: Sampler>(
     scratch: &mut LoScratch,
 ) -> LoopResult {
     let n = d.len();
+    let isa = cfg.isa;
     let mut sprt = Sprt::new();
-    let mut best_h: Option<[f64; 9]> = None;
-    let mut best_cost = f64::INFINITY;
-    let mut best_inliers = 0usize;
+    let mut best: Option<Best> = None;
     let (mut iterations, mut draws, mut lo_runs) = (0usize, 0usize, 0usize);
     // Draws needed for the confidence (adaptive); an all-inlier sample is drawn with
     // probability w⁴ per draw, whether or not other samples fail the checks.
     let mut needed_draws = usize::MAX;
     let mut idx = [0usize; 4];
     let mut check_rng = Rng::new(0x0C4E_C4ED);
+    let tol = OFF_LINE_FACTOR * scorer.threshold_sq().sqrt();
+    let diameter = diameter(d);
+    // whether `scratch.inl` holds the best model's inliers
+    let mut inl_is_best = false;
     let stop = loop {
         if draws >= needed_draws && iterations >= cfg.min_iterations {
-            break StopReason::Converged;
+            let b = best.as_mut().expect("a bound implies a best model");
+            if b.pass.is_some() {
+                break StopReason::Converged;
+            }
+            // An all-inlier sample is useful only if it passes the sample checks; on clustered
+            // or nearly collinear real inlier sets many do not, so estimate that rate.
+            if !inl_is_best {
+                scratch.eval_inliers(isa, &b.h, d, scorer);
+                inl_is_best = true;
+            }
+            let pass = inlier_pass_rate(&scratch.inl, &mut check_rng);
+            b.pass = Some(pass);
+            needed_draws = bound(b.inliers, n, cfg.confidence, sprt.acceptance() * pass);
+            continue;
         }
         if iterations >= cfg.max_iterations {
             break StopReason::MaxIterations;
@@ -100,8 +130,9 @@ pub(crate) fn run<S: Scorer, Smp: Sampler>(
             continue;
         };
         iterations += 1;
+        let best_cost = best.as_ref().map_or(f64::INFINITY, |b| b.cost);
         let verify = if sprt.active() { Some(&sprt) } else { None };
-        match score(cfg.isa, &h, d, scorer, best_cost, verify) {
+        match score(isa, &h, d, scorer, best_cost, verify) {
             Outcome::SprtRejected { evaluated, inliers } => {
                 sprt.observe_rejected(inliers, evaluated);
             }
@@ -110,74 +141,101 @@ pub(crate) fn run<S: Scorer, Smp: Sampler>(
                 if cost >= best_cost {
                     continue;
                 }
-                let previous = (best_h, best_cost, best_inliers);
-                best_h = Some(h);
-                best_cost = cost;
-                best_inliers = inliers;
+                let mut cand = Best {
+                    h,
+                    cost,
+                    inliers,
+                    pass: None,
+                };
+                // `scratch.r2` holds the candidate's residuals from here on.
+                scratch.eval(isa, &h, d);
+                let mut gathered = false;
                 if cfg.local_optimization {
                     lo_runs += 1;
-                    let mut cur = h;
-                    for _ in 0..LO_MAX_STEPS {
-                        scratch.eval(cfg.isa, &cur, d);
-                        let Some(r) = refit(
-                            cfg.isa,
-                            d,
-                            &scratch.r2,
-                            scorer,
-                            &mut scratch.mask,
-                            &cur,
-                            false,
-                        ) else {
-                            break;
-                        };
-                        match score(cfg.isa, &r.h, d, scorer, best_cost, None) {
-                            Outcome::Scored { cost, inliers } if cost < best_cost => {
-                                let same_support = inliers == best_inliers;
-                                best_h = Some(r.h);
-                                best_cost = cost;
-                                best_inliers = inliers;
-                                cur = r.h;
-                                if same_support {
-                                    break; // the inlier set is settled: a refit would repeat it
-                                }
-                            }
-                            _ => break,
-                        }
-                    }
+                    gathered = local_optimization(isa, d, scorer, scratch, &mut cand);
+                }
+                if !gathered {
+                    scratch.inl.gather(isa, d, &scratch.r2, scorer);
                 }
                 // A consensus on one line (the touchline case) must not win nor stop the loop:
-                // it fixes no homography. One residual pass per new best, which is rare.
-                if let Some(hb) = &best_h {
-                    scratch.eval(cfg.isa, hb, d);
-                    for (m, r2) in scratch.mask.iter_mut().zip(&scratch.r2) {
-                        *m = *r2 < scorer.threshold_sq();
-                    }
-                    let tol = OFF_LINE_FACTOR * scorer.threshold_sq().sqrt();
-                    if off_line_count(&d.u, &d.v, &scratch.mask, tol) < 2 {
-                        (best_h, best_cost, best_inliers) = previous;
-                        continue;
-                    }
+                // it fixes no homography. One pass over its inliers decides most sets.
+                inl_is_best = has_off_line_pair(isa, &scratch.inl, tol, diameter);
+                if !inl_is_best {
+                    continue;
                 }
-                let w = best_inliers as f64 / n as f64;
+                let w = cand.inliers as f64 / n as f64;
                 sprt.set_epsilon(w);
-                // An all-inlier sample is useful only if it passes the sample checks; on clustered
-                // or nearly collinear real inlier sets many do not, so estimate that rate.
-                let pass =
-                    inlier_pass_rate(d, &scratch.mask, &mut scratch.inlier_idx, &mut check_rng);
-                // The bound assumes the best model's inliers are the true ones; with few of them
-                // the ratio is uncertain (ambiguous real pairs such as homogr ExtremeZoom), so
-                // use its lower bound, w − 2·sd(w), floored at w/2.
-                let w_low = (w - 2.0 * (w * (1.0 - w) / n as f64).sqrt()).max(0.5 * w);
-                let k = required_iterations(w_low, cfg.confidence, sprt.acceptance() * pass);
-                needed_draws = needed_draws.min(k);
+                needed_draws = bound(cand.inliers, n, cfg.confidence, sprt.acceptance());
+                best = Some(cand);
             }
         }
     };
     LoopResult {
-        h: best_h,
+        h: best.map(|b| b.h),
         iterations,
         draws,
         lo_runs,
         stop,
+        inliers_current: inl_is_best,
     }
+}
+
+/// LO on a new best (`scratch.r2` holds its residuals): weighted DLT refits on its inliers
+/// while each lowers the cost, at most [`LO_MAX_STEPS`]; on return `scratch.r2` holds the
+/// residuals of the (possibly improved) best, and the return value says whether `scratch.inl`
+/// holds its inliers.
+fn local_optimization<S: Scorer>(
+    isa: Isa,
+    d: &SoaData,
+    scorer: S,
+    scratch: &mut LoScratch,
+    best: &mut Best,
+) -> bool {
+    let mut current = false;
+    for _ in 0..LO_MAX_STEPS {
+        scratch.inl.gather(isa, d, &scratch.r2, scorer);
+        current = true;
+        let Some(r) = refit(isa, &scratch.inl, &best.h) else {
+            break;
+        };
+        let Outcome::Scored { cost, inliers } =
+            score_into(isa, &r.h, d, scorer, best.cost, &mut scratch.r2_alt)
+        else {
+            break;
+        };
+        if !(cost < best.cost) {
+            break;
+        }
+        std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
+        current = false;
+        let same_support = inliers == best.inliers;
+        best.h = r.h;
+        best.cost = cost;
+        best.inliers = inliers;
+        if same_support {
+            break; // the inlier set is settled: a refit would repeat it
+        }
+    }
+    current
+}
+
+/// Draws needed for the confidence with `inliers` of `n`. The bound assumes the best model's
+/// inliers are the true ones; with few of them the ratio is uncertain (ambiguous real pairs
+/// such as homogr ExtremeZoom), so use its lower bound, w − 2·sd(w), floored at w/2.
+fn bound(inliers: usize, n: usize, confidence: f64, acceptance: f64) -> usize {
+    let w = inliers as f64 / n as f64;
+    let w_low = (w - W_SD * (w * (1.0 - w) / n as f64).sqrt()).max(0.5 * w);
+    required_iterations(w_low, confidence, acceptance)
+}
+
+/// Diagonal of the destination points' bounding box.
+fn diameter(d: &SoaData) -> f64 {
+    let fold = |a: &[f64]| {
+        a.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    };
+    let ((u0, u1), (v0, v1)) = (fold(&d.u), fold(&d.v));
+    (u1 - u0).hypot(v1 - v0)
 }

@@ -16,6 +16,8 @@ use super::sprt::Sprt;
 /// Points per block: residuals are computed a block at a time (vectorised), then the SPRT and
 /// the bail are checked once per block.
 pub(crate) const BLOCK: usize = 64;
+/// The first block when SPRT is on (then 32, then [`BLOCK`]).
+const FIRST_BLOCK: usize = 16;
 
 /// Correspondences as structure of arrays (the loop keeps them Hartley-normalised).
 #[derive(Debug, Clone, Default)]
@@ -194,28 +196,35 @@ fn score_impl<S: Scorer, const FMA: bool>(
     scorer: S,
     best_cost: f64,
     sprt: Option<&Sprt>,
+    mut out: Option<&mut [f64]>,
 ) -> Outcome {
     let n = d.len();
     let t2 = scorer.threshold_sq();
     let mut buf = [0.0f64; BLOCK];
     let (mut cost, mut inliers, mut llr) = (0.0f64, 0usize, 0.0f64);
     let mut start = 0;
+    // Blocks grow from FIRST_BLOCK to BLOCK: a bad model is usually rejected by SPRT within
+    // a few dozen points, and the per-block checks are cheap beside the residuals.
+    let mut len = if sprt.is_some() { FIRST_BLOCK } else { BLOCK };
     while start < n {
-        let end = (start + BLOCK).min(n);
-        let len = end - start;
+        let end = (start + len).min(n);
+        let len_now = end - start;
         residuals_impl::<FMA>(
             h,
             &d.x[start..end],
             &d.y[start..end],
             &d.u[start..end],
             &d.v[start..end],
-            &mut buf[..len],
+            &mut buf[..len_now],
         );
-        let (c, k) = block_cost(&buf[..len], scorer, t2);
+        if let Some(o) = out.as_deref_mut() {
+            o[start..end].copy_from_slice(&buf[..len_now]);
+        }
+        let (c, k) = block_cost(&buf[..len_now], scorer, t2);
         cost += c;
         inliers += k;
         if let Some(s) = sprt {
-            llr += k as f64 * s.log_in + (len - k) as f64 * s.log_out;
+            llr += k as f64 * s.log_in + (len_now - k) as f64 * s.log_out;
             if llr > s.log_a {
                 return Outcome::SprtRejected {
                     evaluated: end,
@@ -227,92 +236,41 @@ fn score_impl<S: Scorer, const FMA: bool>(
             return Outcome::Bailed;
         }
         start = end;
+        len = (2 * len).min(BLOCK);
     }
     Outcome::Scored { cost, inliers }
 }
 
-/// Weighted moment sums of the refit's normal matrix (see `local_opt.rs`), branch-free:
-/// `acc[e][k] = Σᵢ wᵢ·fₖ(uᵢ, vᵢ)·ppᵀ[e]` with `f = (1, u, v, u² + v²)` and the six unique
-/// entries of `ppᵀ`, `p = (x, y, 1)`; outliers get weight 0 instead of a mispredicted branch.
-/// Writes the inlier mask and returns the number of positive weights.
-#[inline(always)]
-fn moments_impl<S: Scorer, const FMA: bool>(
-    d: &SoaData,
-    r2: &[f64],
-    scorer: S,
-    mask: &mut [bool],
-) -> ([[f64; 4]; 6], usize) {
-    let n = d.len();
-    let (x, y, u, v, r2, mask) = (
-        &d.x[..n],
-        &d.y[..n],
-        &d.u[..n],
-        &d.v[..n],
-        &r2[..n],
-        &mut mask[..n],
-    );
-    let t2 = scorer.threshold_sq();
-    let mut acc = [[0.0f64; 4]; 6];
-    let mut count = 0usize;
-    for i in 0..n {
-        mask[i] = r2[i] < t2;
-        let w = scorer.weight(r2[i]);
-        count += usize::from(w > 0.0);
-        let (xi, yi, ui, vi) = (x[i], y[i], u[i], v[i]);
-        let f = [w, w * ui, w * vi, w * fma::<FMA>(ui, ui, vi * vi)];
-        let pp = [xi * xi, xi * yi, xi, yi * yi, yi, 1.0];
-        for e in 0..6 {
-            for k in 0..4 {
-                acc[e][k] = fma::<FMA>(pp[e], f[k], acc[e][k]);
+/// Define `$name(isa, args…)`, which runs the generic `$imp::<…, FMA>` compiled for the
+/// baseline target or, when `isa` is [`Isa::Avx2Fma`], under `#[target_feature(enable =
+/// "avx2,fma")]` (the body must be `#[inline(always)]` so it is compiled with those features).
+macro_rules! isa_dispatch {
+    ($(#[$m:meta])* $vis:vis fn $name:ident $(<$($g:ident : $b:path),*>)?
+        ($($arg:ident : $ty:ty),* $(,)?) -> $ret:ty => $imp:ident;) => {
+        $(#[$m])*
+        #[allow(unsafe_code)]
+        $vis fn $name $(<$($g: $b),*>)? (isa: $crate::robust::Isa, $($arg: $ty),*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma")]
+            fn avx2 $(<$($g: $b),*>)? ($($arg: $ty),*) -> $ret {
+                $imp::<$($($g,)*)? true>($($arg),*)
+            }
+            match isa {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection of AVX2
+                // and FMA (`Isa::detect`).
+                $crate::robust::Isa::Avx2Fma => unsafe { avx2 $(::<$($g),*>)? ($($arg),*) },
+                _ => $imp::<$($($g,)*)? false>($($arg),*),
             }
         }
-    }
-    (acc, count)
+    };
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn moments_avx2<S: Scorer>(
-    d: &SoaData,
-    r2: &[f64],
-    scorer: S,
-    mask: &mut [bool],
-) -> ([[f64; 4]; 6], usize) {
-    moments_impl::<S, true>(d, r2, scorer, mask)
-}
-
-/// The refit's moment sums on the chosen kernel (see `moments_impl`).
-pub(crate) fn moments<S: Scorer>(
-    isa: Isa,
-    d: &SoaData,
-    r2: &[f64],
-    scorer: S,
-    mask: &mut [bool],
-) -> ([[f64; 4]; 6], usize) {
-    match isa {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: as in `score`.
-        Isa::Avx2Fma => unsafe { moments_avx2(d, r2, scorer, mask) },
-        _ => moments_impl::<S, false>(d, r2, scorer, mask),
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn score_avx2<S: Scorer>(
-    h: &[f64; 9],
-    d: &SoaData,
-    scorer: S,
-    best: f64,
-    sprt: Option<&Sprt>,
-) -> Outcome {
-    score_impl::<S, true>(h, d, scorer, best, sprt)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn residuals_avx2(h: &[f64; 9], d: &SoaData, out: &mut [f64]) {
-    residuals_impl::<true>(h, &d.x, &d.y, &d.u, &d.v, out);
+isa_dispatch! {
+    /// Score one hypothesis (row-major H in the data's frame), writing its squared residuals
+    /// to `out` (as far as it got) when given.
+    fn score_out<S: Scorer>(h: &[f64; 9], d: &SoaData, scorer: S, best: f64, sprt: Option<&Sprt>, out: Option<&mut [f64]>) -> Outcome
+        => score_impl;
 }
 
 /// Score one hypothesis (row-major H in the data's frame).
@@ -325,23 +283,56 @@ pub(crate) fn score<S: Scorer>(
     best: f64,
     sprt: Option<&Sprt>,
 ) -> Outcome {
-    match isa {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection of AVX2 and FMA.
-        Isa::Avx2Fma => unsafe { score_avx2(h, d, scorer, best, sprt) },
-        _ => score_impl::<S, false>(h, d, scorer, best, sprt),
-    }
+    score_out(isa, h, d, scorer, best, sprt, None)
 }
 
-/// Squared forward residuals of every point.
-pub(crate) fn residuals(isa: Isa, h: &[f64; 9], d: &SoaData, out: &mut [f64]) {
-    debug_assert_eq!(out.len(), d.len());
-    match isa {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: as in `score`.
-        Isa::Avx2Fma => unsafe { residuals_avx2(h, d, out) },
-        _ => residuals_impl::<false>(h, &d.x, &d.y, &d.u, &d.v, out),
+/// Score one hypothesis without SPRT, writing its squared residuals to `out` (complete when
+/// the outcome is [`Outcome::Scored`]).
+pub(crate) fn score_into<S: Scorer>(
+    isa: Isa,
+    h: &[f64; 9],
+    d: &SoaData,
+    scorer: S,
+    best: f64,
+    out: &mut [f64],
+) -> Outcome {
+    score_out(isa, h, d, scorer, best, None, Some(out))
+}
+
+#[inline(always)]
+fn residuals_all<const FMA: bool>(h: &[f64; 9], d: &SoaData, out: &mut [f64]) {
+    residuals_impl::<FMA>(h, &d.x, &d.y, &d.u, &d.v, out);
+}
+
+isa_dispatch! {
+    /// Squared forward residuals of every point.
+    pub(crate) fn residuals(h: &[f64; 9], d: &SoaData, out: &mut [f64]) -> () => residuals_all;
+}
+
+/// `(Σ cost, Σ r² over inliers, inliers)` of squared residuals under the scorer, in independent
+/// lanes (vectorised).
+pub(crate) fn cost_of<S: Scorer>(r2: &[f64], scorer: S) -> (f64, f64, usize) {
+    let t2 = scorer.threshold_sq();
+    let mut acc = [0.0f64; LANES];
+    let mut ss = [0.0f64; LANES];
+    let mut cnt = [0u64; LANES];
+    let chunks = r2.chunks_exact(LANES);
+    let tail = chunks.remainder();
+    for ch in chunks {
+        for l in 0..LANES {
+            acc[l] += scorer.cost(ch[l]);
+            ss[l] += if ch[l] < t2 { ch[l] } else { 0.0 };
+            cnt[l] += u64::from(ch[l] < t2);
+        }
     }
+    let (mut c, mut s, mut k): (f64, f64, u64) =
+        (acc.iter().sum(), ss.iter().sum(), cnt.iter().sum());
+    for &r in tail {
+        c += scorer.cost(r);
+        s += if r < t2 { r } else { 0.0 };
+        k += u64::from(r < t2);
+    }
+    (c, s, k as usize)
 }
 
 #[cfg(test)]
@@ -360,7 +351,7 @@ mod tests {
         };
         let h = [1.0, 0.1, 0.02, -0.05, 0.95, 0.01, 0.01, 0.02, 1.0];
         let s = MsacScorer { threshold_sq: 0.01 };
-        let a = score_impl::<MsacScorer, false>(&h, &d, s, f64::INFINITY, None);
+        let a = score_impl::<MsacScorer, false>(&h, &d, s, f64::INFINITY, None, None);
         let b = score(Isa::detect(), &h, &d, s, f64::INFINITY, None);
         match (a, b) {
             (

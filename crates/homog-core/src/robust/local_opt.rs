@@ -7,7 +7,8 @@
 
 use nalgebra::{SMatrix, SymmetricEigen};
 
-use super::kernel::{moments, residuals, Isa, SoaData};
+use super::inliers::{moments, Inliers};
+use super::kernel::{residuals, Isa, SoaData};
 use super::scorer::Scorer;
 
 /// How many refits one LO run may chain while each improves the cost.
@@ -15,38 +16,27 @@ pub const LO_MAX_STEPS: usize = 3;
 /// Rounds of the final polish (refit until the inlier set is unchanged, at most this many).
 pub const POLISH_MAX_ROUNDS: usize = 4;
 
-/// A weighted refit and its eigenvalues (ascending), or `None` with fewer than 4 weighted
-/// points or a non-finite result.
+/// A weighted refit: the model and the normal matrix it was solved from.
 pub(crate) struct Refit {
     pub h: [f64; 9],
-    /// Eigenvalues of the normal matrix, ascending (σᵢ² of the design matrix).
-    pub eigenvalues: [f64; 9],
+    /// The 9×9 normal matrix `Σ wᵢ aᵢaᵢᵀ` (its eigenvalues are the σᵢ² of the design matrix).
+    pub normal: Matrix9,
 }
 
-/// Refit on the points whose weight (from the scorer, at squared residual `r2[i]`) is positive.
-/// Returns the refit and the inlier mask it was fitted on is written to `mask`.
-pub(crate) fn refit<S: Scorer>(
-    isa: Isa,
-    d: &SoaData,
-    r2: &[f64],
-    scorer: S,
-    mask: &mut [bool],
-    warm: &[f64; 9],
-    want_eigenvalues: bool,
-) -> Option<Refit> {
+/// 9×9 normal matrix.
+pub(crate) type Matrix9 = SMatrix<f64, 9, 9>;
+
+/// The normal matrix of the weighted inliers.
+pub(crate) fn normal_matrix(isa: Isa, inl: &Inliers) -> Matrix9 {
     // The design rows a = (0, −p, v·p), b = (p, 0, −u·p) with p = (x, y, 1) give a normal
     // matrix built from four weighted 3×3 moment sums of ppᵀ (6 unique entries each):
     // S0 = Σw·ppᵀ, Su = Σw·u·ppᵀ, Sv = Σw·v·ppᵀ, Sr = Σw·(u² + v²)·ppᵀ, so
     // M = [[S0, 0, −Su], [0, S0, −Sv], [−Su, −Sv, Sr]] — 24 accumulators per point instead of
     // the 90 products of the dense outer products.
-    let (m4, count) = moments(isa, d, r2, scorer, mask);
-    if count < 4 {
-        return None;
-    }
-    let acc: [[f64; 6]; 4] = std::array::from_fn(|k| std::array::from_fn(|e| m4[e][k]));
+    let acc = moments(isa, inl);
     let sym = |a: &[f64; 6]| [[a[0], a[1], a[2]], [a[1], a[3], a[4]], [a[2], a[4], a[5]]];
     let (s0, su, sv, sr) = (sym(&acc[0]), sym(&acc[1]), sym(&acc[2]), sym(&acc[3]));
-    let mut m = SMatrix::<f64, 9, 9>::zeros();
+    let mut m = Matrix9::zeros();
     for r in 0..3 {
         for c in 0..3 {
             m[(r, c)] = s0[r][c];
@@ -58,34 +48,44 @@ pub(crate) fn refit<S: Scorer>(
             m[(6 + r, 6 + c)] = sr[r][c];
         }
     }
-    if !want_eigenvalues {
-        if let Some(h) = inverse_iteration(&m, warm) {
-            return Some(Refit {
-                h,
-                eigenvalues: [0.0; 9],
-            });
-        }
-    }
-    let eig = SymmetricEigen::new(m);
-    let mut order: [usize; 9] = std::array::from_fn(|i| i);
-    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let k = order[0];
-    let h: [f64; 9] = std::array::from_fn(|i| eig.eigenvectors[(i, k)]);
-    if h.iter().any(|v| !v.is_finite()) {
+    m
+}
+
+/// Weighted DLT refit on the inliers, warm-started at `warm`; `None` with fewer than 4
+/// inliers or a non-finite result.
+pub(crate) fn refit(isa: Isa, inl: &Inliers, warm: &[f64; 9]) -> Option<Refit> {
+    if inl.len < 4 {
         return None;
     }
-    Some(Refit {
-        h,
-        eigenvalues: std::array::from_fn(|i| eig.eigenvalues[order[i]].max(0.0)),
-    })
+    let m = normal_matrix(isa, inl);
+    let h = match inverse_iteration(&m, warm) {
+        Some(h) => h,
+        None => smallest_eigenvector(&m)?,
+    };
+    Some(Refit { h, normal: m })
+}
+
+/// Eigenvalues of a normal matrix, ascending and clamped at 0.
+pub(crate) fn eigenvalues(m: &Matrix9) -> [f64; 9] {
+    let eig = SymmetricEigen::new(*m);
+    let mut e: [f64; 9] = std::array::from_fn(|i| eig.eigenvalues[i].max(0.0));
+    e.sort_by(f64::total_cmp);
+    e
+}
+
+fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
+    let eig = SymmetricEigen::new(*m);
+    let k = (0..9).min_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]))?;
+    let h: [f64; 9] = std::array::from_fn(|i| eig.eigenvectors[(i, k)]);
+    h.iter().all(|v| v.is_finite()).then_some(h)
 }
 
 /// Smallest eigenvector of the PSD normal matrix by inverse iteration warm-started at the
 /// current model (3 Cholesky solves, ≈ 6× cheaper than a full eigen-decomposition; FLOOR.md
 /// measured the same H to 1e-13). `None` if the shifted matrix is not positive definite.
-fn inverse_iteration(m: &SMatrix<f64, 9, 9>, warm: &[f64; 9]) -> Option<[f64; 9]> {
+fn inverse_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
     let shift = 1e-13 * m.trace().max(f64::MIN_POSITIVE);
-    let shifted = m + SMatrix::<f64, 9, 9>::identity() * shift;
+    let shifted = m + Matrix9::identity() * shift;
     let chol = shifted.cholesky()?;
     let mut x = nalgebra::SVector::<f64, 9>::from_column_slice(warm);
     let nrm = x.norm();
@@ -104,31 +104,44 @@ fn inverse_iteration(m: &SMatrix<f64, 9, 9>, warm: &[f64; 9]) -> Option<[f64; 9]
     Some(std::array::from_fn(|i| x[i]))
 }
 
-/// Scratch buffers of the LO and polish steps, allocated once per run.
+/// Scratch buffers of the loop, the LO and the polish, allocated once per thread.
 #[derive(Default)]
 pub(crate) struct LoScratch {
+    /// Squared residuals of the current model.
     pub r2: Vec<f64>,
-    pub mask: Vec<bool>,
-    pub mask_prev: Vec<bool>,
-    /// Indices of the current inliers (the pass-rate estimate).
-    pub inlier_idx: Vec<usize>,
+    /// Squared residuals of a candidate.
+    pub r2_alt: Vec<f64>,
+    /// The current model's inliers.
+    pub inl: Inliers,
+    /// A second inlier set (the previous polish round's).
+    pub inl_alt: Inliers,
 }
 
 impl LoScratch {
     /// Size every buffer for `n` data, reusing the allocations of an earlier run.
     pub fn resize(&mut self, n: usize) {
-        self.r2.clear();
-        self.r2.resize(n, 0.0);
-        self.mask.clear();
-        self.mask.resize(n, false);
-        self.mask_prev.clear();
-        self.mask_prev.resize(n, false);
-        self.inlier_idx.clear();
-        self.inlier_idx.reserve(n);
+        for r in [&mut self.r2, &mut self.r2_alt] {
+            r.clear();
+            r.resize(n, 0.0);
+        }
+        self.inl.len = 0;
+        self.inl_alt.len = 0;
     }
 
     /// Residuals of `h` into `self.r2`.
     pub fn eval(&mut self, isa: Isa, h: &[f64; 9], d: &SoaData) {
         residuals(isa, h, d, &mut self.r2);
+    }
+
+    /// Residuals of `h` into `self.r2` and its inliers into `self.inl`; the inlier count.
+    pub fn eval_inliers<S: Scorer>(
+        &mut self,
+        isa: Isa,
+        h: &[f64; 9],
+        d: &SoaData,
+        scorer: S,
+    ) -> usize {
+        residuals(isa, h, d, &mut self.r2);
+        self.inl.gather(isa, d, &self.r2, scorer)
     }
 }

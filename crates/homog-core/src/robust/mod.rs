@@ -18,24 +18,31 @@
 
 mod degeneracy;
 mod driver;
+mod inliers;
 mod kernel;
 mod local_opt;
 mod options;
+mod polish;
 mod report;
 mod sampler;
 mod scorer;
+mod simd;
 mod sprt;
 mod termination;
 
 pub(crate) use degeneracy::assess;
 pub use degeneracy::{CONDITIONING_TOLERANCE, OFF_LINE_FACTOR, SPREAD_FACTOR};
 pub(crate) use driver::{run, LoopConfig};
+pub(crate) use kernel::cost_of;
 pub use kernel::{msac_score, Isa, SoaData};
-pub(crate) use local_opt::{refit, LoScratch, POLISH_MAX_ROUNDS};
+pub(crate) use local_opt::{
+    eigenvalues, normal_matrix, refit, LoScratch, Matrix9, POLISH_MAX_ROUNDS,
+};
 pub use options::{
     RobustMethod, RobustOptions, DEFAULT_CONFIDENCE, DEFAULT_DRAWS_PER_ITERATION,
     DEFAULT_MAX_ITERATIONS, DEFAULT_THRESHOLD,
 };
+pub(crate) use polish::lm_forward;
 pub use report::{Degeneracy, RobustReport, StopReason};
 pub use sampler::{ProsacSampler, Rng, Sampler, UniformSampler, PROSAC_T_N};
 pub use scorer::{MagsacScorer, MsacScorer, RansacScorer, Scorer};

@@ -1,0 +1,270 @@
+//! The final Levenberg–Marquardt polish of the robust estimate: plain least squares on the
+//! forward transfer error over the compacted inliers, in the data's normalised frame (a
+//! uniform scale of the pixel error, so the minimiser is the pixel one), with `h33 = 1`.
+//!
+//! The 8×8 normal equations `JᵀJ δ = −Jᵀr` are accumulated from 28 per-point sums instead of
+//! the Jacobian: with `p = (x, y, 1)`, `b = (x, y)`, `w = h₇x + h₈y + 1`, predictions
+//! `(û, v̂)` and residuals `(r_u, r_v)`, the rows are `J_u = (p, 0, −û·b)/w` and
+//! `J_v = (0, p, −v̂·b)/w`, so `JᵀJ` needs `Σ ppᵀ/w²`, `Σ û·p bᵀ/w²`, `Σ v̂·p bᵀ/w²` and
+//! `Σ (û² + v̂²)·bbᵀ/w²`, and `Jᵀr` three more sums.
+
+use nalgebra::{SMatrix, SVector};
+
+use super::inliers::{Inliers, PAD};
+use super::kernel::Isa;
+
+/// Number of per-point sums.
+const SUMS: usize = 28;
+
+#[inline(always)]
+fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+/// The 28 sums of one point (see the module docs), in the order: `s·(xx, xy, x, yy, y, 1)`,
+/// `s·û·(xx, xy, yy, x, y)`, `s·v̂·(…)`, `s·(û² + v̂²)·(xx, xy, yy)`, `r_u·p/w`, `r_v·p/w`,
+/// `(û r_u + v̂ r_v)·b/w`, `r_u² + r_v²`, where `s = 1/w²`.
+#[inline(always)]
+fn point_sums<const FMA: bool>(p: &[f64; 8], x: f64, y: f64, u: f64, v: f64) -> [f64; SUMS] {
+    let w = fma::<FMA>(p[6], x, fma::<FMA>(p[7], y, 1.0));
+    let iw = 1.0 / w;
+    let pu = fma::<FMA>(p[0], x, fma::<FMA>(p[1], y, p[2])) * iw;
+    let pv = fma::<FMA>(p[3], x, fma::<FMA>(p[4], y, p[5])) * iw;
+    let (ru, rv) = (pu - u, pv - v);
+    let s = iw * iw;
+    let (xx, xy, yy) = (x * x, x * y, y * y);
+    let (su, sv) = (s * pu, s * pv);
+    let sr = s * fma::<FMA>(pu, pu, pv * pv);
+    let (gu, gv) = (ru * iw, rv * iw);
+    let gb = fma::<FMA>(pu, ru, pv * rv) * iw;
+    [
+        s * xx,
+        s * xy,
+        s * x,
+        s * yy,
+        s * y,
+        s,
+        su * xx,
+        su * xy,
+        su * yy,
+        su * x,
+        su * y,
+        sv * xx,
+        sv * xy,
+        sv * yy,
+        sv * x,
+        sv * y,
+        sr * xx,
+        sr * xy,
+        sr * yy,
+        gu * x,
+        gu * y,
+        gu,
+        gv * x,
+        gv * y,
+        gv,
+        gb * x,
+        gb * y,
+        fma::<FMA>(ru, ru, rv * rv),
+    ]
+}
+
+/// Sum of the 28 sums over the inliers (only their cost, the last, with `cost_only`).
+#[inline(always)]
+fn sums_impl<const FMA: bool>(inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
+    let m = inl.len;
+    let (x, y, u, v) = (&inl.x[..m], &inl.y[..m], &inl.u[..m], &inl.v[..m]);
+    let mut out = [0.0f64; SUMS];
+    if cost_only {
+        let mut acc = [0.0f64; PAD];
+        for c in 0..m / PAD {
+            for l in 0..PAD {
+                let j = c * PAD + l;
+                let w = fma::<FMA>(p[6], x[j], fma::<FMA>(p[7], y[j], 1.0));
+                let iw = 1.0 / w;
+                let ru = fma::<FMA>(p[0], x[j], fma::<FMA>(p[1], y[j], p[2])) * iw - u[j];
+                let rv = fma::<FMA>(p[3], x[j], fma::<FMA>(p[4], y[j], p[5])) * iw - v[j];
+                acc[l] = fma::<FMA>(ru, ru, fma::<FMA>(rv, rv, acc[l]));
+            }
+        }
+        out[SUMS - 1] = acc.iter().sum();
+        for j in (m / PAD) * PAD..m {
+            out[SUMS - 1] += point_sums::<FMA>(p, x[j], y[j], u[j], v[j])[SUMS - 1];
+        }
+        return out;
+    }
+    let mut acc = [[0.0f64; PAD]; SUMS];
+    for c in 0..m / PAD {
+        for l in 0..PAD {
+            let j = c * PAD + l;
+            let t = point_sums::<FMA>(p, x[j], y[j], u[j], v[j]);
+            for e in 0..SUMS {
+                acc[e][l] += t[e];
+            }
+        }
+    }
+    for e in 0..SUMS {
+        out[e] = acc[e].iter().sum();
+    }
+    for j in (m / PAD) * PAD..m {
+        let t = point_sums::<FMA>(p, x[j], y[j], u[j], v[j]);
+        for e in 0..SUMS {
+            out[e] += t[e];
+        }
+    }
+    out
+}
+
+/// See `sums_impl`.
+fn sums(isa: Isa, inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
+        #[allow(unsafe_code)]
+        Isa::Avx2Fma => unsafe { super::simd::lm_sums(inl, p, cost_only) },
+        _ => sums_impl::<false>(inl, p, cost_only),
+    }
+}
+
+/// `JᵀJ` (8×8) and `Jᵀr` from the sums.
+fn normal_equations(t: &[f64; SUMS]) -> (SMatrix<f64, 8, 8>, SVector<f64, 8>) {
+    let s_pp = [[t[0], t[1], t[2]], [t[1], t[3], t[4]], [t[2], t[4], t[5]]];
+    // p bᵀ for p = (x, y, 1), b = (x, y): rows (xx, xy), (xy, yy), (x, y)
+    let pb = |o: usize| [[t[o], t[o + 1]], [t[o + 1], t[o + 2]], [t[o + 3], t[o + 4]]];
+    let (s_u, s_v) = (pb(6), pb(11));
+    let s_bb = [[t[16], t[17]], [t[17], t[18]]];
+    let mut a = SMatrix::<f64, 8, 8>::zeros();
+    for r in 0..3 {
+        for c in 0..3 {
+            a[(r, c)] = s_pp[r][c];
+            a[(3 + r, 3 + c)] = s_pp[r][c];
+        }
+        for c in 0..2 {
+            a[(r, 6 + c)] = -s_u[r][c];
+            a[(6 + c, r)] = -s_u[r][c];
+            a[(3 + r, 6 + c)] = -s_v[r][c];
+            a[(6 + c, 3 + r)] = -s_v[r][c];
+        }
+    }
+    for r in 0..2 {
+        for c in 0..2 {
+            a[(6 + r, 6 + c)] = s_bb[r][c];
+        }
+    }
+    let g = SVector::<f64, 8>::from_column_slice(&[
+        t[19], t[20], t[21], t[22], t[23], t[24], -t[25], -t[26],
+    ]);
+    (a, g)
+}
+
+/// Polish `h` (normalised frame, any scale) by `iterations` LM steps on the inliers' forward
+/// error. Returns `h` with `h33 = 1`, or `None` when `h33` is (near) zero, the inliers are
+/// fewer than 5 or no step lowered the cost.
+pub(crate) fn lm_forward(
+    isa: Isa,
+    inl: &Inliers,
+    h: &[f64; 9],
+    iterations: usize,
+) -> Option<[f64; 9]> {
+    let scale = h.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    if inl.len < 5 || !(h[8].abs() > 1e-8 * scale) {
+        return None;
+    }
+    let mut p: [f64; 8] = std::array::from_fn(|i| h[i] / h[8]);
+    let mut t = sums(isa, inl, &p, false);
+    let (mut a, mut g) = normal_equations(&t);
+    let mut cost = t[SUMS - 1];
+    let mut lambda = 1e-4;
+    let mut improved = false;
+    for it in 0..iterations {
+        let last = it + 1 == iterations;
+        let mut damped = a;
+        for k in 0..8 {
+            damped[(k, k)] *= 1.0 + lambda;
+        }
+        let Some(chol) = damped.cholesky() else {
+            lambda *= 10.0;
+            continue;
+        };
+        let delta = chol.solve(&(-g));
+        let cand: [f64; 8] = std::array::from_fn(|i| p[i] + delta[i]);
+        if cand.iter().any(|v| !v.is_finite()) {
+            lambda *= 10.0;
+            continue;
+        }
+        let tc = sums(isa, inl, &cand, last);
+        let cost_c = tc[SUMS - 1];
+        if cost_c < cost {
+            p = cand;
+            cost = cost_c;
+            improved = true;
+            lambda = (lambda * 0.1).max(1e-12);
+            if !last {
+                t = tc;
+                (a, g) = normal_equations(&t);
+            }
+        } else {
+            lambda *= 10.0;
+        }
+    }
+    improved.then(|| std::array::from_fn(|i| if i == 8 { 1.0 } else { p[i] }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::kernel::SoaData;
+    use super::super::scorer::MsacScorer;
+    use super::*;
+
+    #[test]
+    fn lm_recovers_a_perturbed_model_and_the_gradient_matches_finite_differences() {
+        let truth = [1.1, 0.05, 0.02, -0.03, 0.95, -0.01, 0.04, -0.02, 1.0];
+        let n = 37;
+        let x: Vec<f64> = (0..n).map(|i| (f64::from(i) * 0.37).sin()).collect();
+        let y: Vec<f64> = (0..n).map(|i| (f64::from(i) * 0.71).cos()).collect();
+        let map = |h: &[f64; 9], x: f64, y: f64| {
+            let w = h[6] * x + h[7] * y + h[8];
+            (
+                (h[0] * x + h[1] * y + h[2]) / w,
+                (h[3] * x + h[4] * y + h[5]) / w,
+            )
+        };
+        let (u, v): (Vec<f64>, Vec<f64>) = (0..n as usize).map(|i| map(&truth, x[i], y[i])).unzip();
+        let d = SoaData { x, y, u, v };
+        let mut inl = Inliers::default();
+        inl.gather(
+            Isa::detect(),
+            &d,
+            &vec![0.0; n as usize],
+            MsacScorer { threshold_sq: 1.0 },
+        );
+        let start = [1.12, 0.04, 0.025, -0.02, 0.94, -0.012, 0.045, -0.018, 1.0];
+        for isa in [Isa::Baseline, Isa::detect()] {
+            // gradient = Jᵀr: compare with central differences of cost/2
+            let p: [f64; 8] = std::array::from_fn(|i| start[i]);
+            let (_, g) = normal_equations(&sums(isa, &inl, &p, false));
+            for k in 0..8 {
+                let e = 1e-6;
+                let (mut a, mut b) = (p, p);
+                a[k] += e;
+                b[k] -= e;
+                let fd = (sums(isa, &inl, &a, true)[SUMS - 1]
+                    - sums(isa, &inl, &b, true)[SUMS - 1])
+                    / (4.0 * e);
+                assert!(
+                    (fd - g[k]).abs() < 1e-6 * (1.0 + g[k].abs()),
+                    "{k}: {fd} vs {}",
+                    g[k]
+                );
+            }
+            let h = lm_forward(isa, &inl, &start, 6).unwrap();
+            for (a, b) in h.iter().zip(&truth) {
+                assert!((a - b).abs() < 1e-7, "{h:?}");
+            }
+        }
+    }
+}
