@@ -7,9 +7,9 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    assess, cost_of, eigenvalues, lm_forward, normal_matrix, refit, run, Degeneracy, Isa,
-    LoScratch, LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer,
-    RobustMethod, RobustOptions, RobustReport, Scorer, SoaData, UniformSampler, POLISH_MAX_ROUNDS,
+    assess, cost_of, lm_forward, normal_matrix, refit, run, spectrum, Isa, LoScratch, LoopConfig,
+    MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer, RobustMethod, RobustOptions,
+    RobustReport, Scorer, SoaData, UniformSampler, POLISH_MAX_ROUNDS,
 };
 use crate::types::{check_per_point, validate_correspondences, Point2};
 
@@ -19,7 +19,7 @@ pub const MIN_CONSENSUS: usize = 5;
 /// Scatter flatness `λmin/λmax` at or below which the input counts as exactly collinear.
 const COLLINEAR_FLATNESS: f64 = 1e-18;
 /// LM iterations of the final polish.
-const POLISH_LM_ITERATIONS: usize = 3;
+const POLISH_LM_ITERATIONS: usize = 2;
 
 /// Robustly estimate `H` with `x_dst ~ H · x_src` from correspondences with outliers.
 ///
@@ -228,18 +228,18 @@ impl Run<'_> {
         // The degeneracy verdict of the model whose inliers are in `scratch.inl`, with the
         // eigenvalues of their DLT normal matrix (the last refit's when it was fitted on them).
         let t_n = scorer.threshold_sq().sqrt();
-        let verdict = |scratch: &LoScratch, normal: Option<Matrix9>| -> Result<Degeneracy> {
+        let verdict = |scratch: &LoScratch, normal: Option<Matrix9>, h: &[f64; 9]| {
             let m = normal.unwrap_or_else(|| normal_matrix(isa, &scratch.inl));
-            assess(isa, &scratch.inl, &eigenvalues(&m), t_n, td.scale)
+            assess(isa, &scratch.inl, &spectrum(&m, h), t_n, td.scale)
         };
         let stable = scratch.inl.same_rows(&scratch.inl_alt);
-        let mut degeneracy = verdict(scratch, normal.filter(|_| stable));
+        let mut degeneracy = verdict(scratch, normal.filter(|_| stable), &hn);
         if degeneracy.is_err() && hn != hn_loop {
             // The polish slid onto a degenerate consensus (the loop's model was checked not to be
             // one): fall back to the loop's model.
             hn = hn_loop;
             scratch.eval_inliers(isa, &hn, d, scorer);
-            degeneracy = verdict(scratch, None);
+            degeneracy = verdict(scratch, None, &hn);
         }
         let degeneracy = degeneracy?;
 

@@ -69,11 +69,11 @@ pub(crate) fn has_off_line_pair(isa: Isa, inl: &Inliers, tol: f64, diameter: f64
 }
 
 /// Assess the consensus set: its inliers' destination points, in a frame where the threshold
-/// is `threshold` and one pixel is `1/scale`, and the DLT eigenvalues (ascending, σᵢ²) of the set.
+/// is `threshold` and one pixel is `1/scale`, and the set's DLT eigenvalues σ9², σ8², σ1².
 pub(crate) fn assess(
     isa: Isa,
     inl: &Inliers,
-    eigenvalues: &[f64; 9],
+    spectrum: &[f64; 3],
     threshold: f64,
     scale: f64,
 ) -> Result<Degeneracy> {
@@ -81,11 +81,7 @@ pub(crate) fn assess(
     let off = off_line_count(isa, inl, OFF_LINE_FACTOR * threshold);
     let spread_n = tls_line(&line_sums(isa, inl, None).0)
         .map_or(0.0, |(_, _, lmin, lmax)| (lmin + lmax).sqrt());
-    let (s1, s8, s9) = (
-        eigenvalues[8].sqrt(),
-        eigenvalues[1].sqrt(),
-        eigenvalues[0].sqrt(),
-    );
+    let (s1, s8, s9) = (spectrum[2].sqrt(), spectrum[1].sqrt(), spectrum[0].sqrt());
     let conditioning = if s1 > 0.0 { s8 / s1 } else { 0.0 };
     let singular_gap = if s9 > 0.0 { s8 / s9 } else { f64::INFINITY };
     let diag = Degeneracy {

@@ -11,6 +11,7 @@ use super::sampler::{Rng, Sampler};
 use super::scorer::Scorer;
 use super::sprt::Sprt;
 use super::termination::required_iterations;
+use crate::solvers::minimal::check_sample;
 use crate::solvers::solve_4pt;
 
 /// Loop settings resolved from the options.
@@ -62,7 +63,7 @@ fn inlier_pass_rate(inl: &Inliers, rng: &mut Rng) -> f64 {
         }
         let s: [[f64; 2]; 4] = std::array::from_fn(|q| [inl.x[k[q]], inl.y[k[q]]]);
         let t: [[f64; 2]; 4] = std::array::from_fn(|q| [inl.u[k[q]], inl.v[k[q]]]);
-        ok += usize::from(solve_4pt(&s, &t).is_ok());
+        ok += usize::from(check_sample(&s, &t).is_ok());
     }
     (ok.max(1) as f64) / PASS_RATE_SAMPLES as f64
 }
@@ -77,8 +78,37 @@ struct Best {
     pass: Option<f64>,
 }
 
-/// Run the hypothesise-and-verify loop.
+/// Run the hypothesise-and-verify loop — compiled twice like the kernels, so that on AVX2
+/// machines the sampling and the minimal solver use the VEX encoding too.
+#[allow(unsafe_code)]
 pub(crate) fn run<S: Scorer, Smp: Sampler>(
+    d: &SoaData,
+    scorer: S,
+    sampler: &mut Smp,
+    cfg: &LoopConfig,
+    scratch: &mut LoScratch,
+) -> LoopResult {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn avx2<S: Scorer, Smp: Sampler>(
+        d: &SoaData,
+        scorer: S,
+        sampler: &mut Smp,
+        cfg: &LoopConfig,
+        scratch: &mut LoScratch,
+    ) -> LoopResult {
+        run_impl(d, scorer, sampler, cfg, scratch)
+    }
+    match cfg.isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
+        Isa::Avx2Fma => unsafe { avx2(d, scorer, sampler, cfg, scratch) },
+        _ => run_impl(d, scorer, sampler, cfg, scratch),
+    }
+}
+
+#[inline(always)]
+fn run_impl<S: Scorer, Smp: Sampler>(
     d: &SoaData,
     scorer: S,
     sampler: &mut Smp,

@@ -65,13 +65,50 @@ pub(crate) fn refit(isa: Isa, inl: &Inliers, warm: &[f64; 9]) -> Option<Refit> {
     Some(Refit { h, normal: m })
 }
 
-/// Eigenvalues of a normal matrix, ascending and clamped at 0.
-pub(crate) fn eigenvalues(m: &Matrix9) -> [f64; 9] {
-    let eig = SymmetricEigen::new(*m);
-    let mut e: [f64; 9] = std::array::from_fn(|i| eig.eigenvalues[i].max(0.0));
-    e.sort_by(f64::total_cmp);
-    e
+/// The three eigenvalues of a normal matrix the degeneracy verdict reads — the smallest, the
+/// second smallest and the largest (σ9², σ8², σ1² of the design matrix), clamped at 0 — by
+/// inverse iteration from `warm` (an estimate of the smallest eigenvector: the model), inverse
+/// iteration on the matrix deflated by it, and power iteration: ≈ 4× cheaper than the full
+/// decomposition, to which it falls back when a Cholesky factorisation fails. The smallest is
+/// exact to rounding (the model is its eigenvector); the other two are Rayleigh quotients,
+/// within ~1 % of the true values even when their neighbours are as close as 80–90 % of them.
+pub(crate) fn spectrum(m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
+    let full = || {
+        let eig = SymmetricEigen::new(*m);
+        let mut e: [f64; 9] = std::array::from_fn(|i| eig.eigenvalues[i].max(0.0));
+        e.sort_by(f64::total_cmp);
+        [e[0], e[1], e[8]]
+    };
+    let rayleigh = |x: &Vec9| (x.transpose() * m * x)[(0, 0)] / x.norm_squared();
+    let Some(h) = inverse_iteration(m, warm) else {
+        return full();
+    };
+    let h = Vec9::from_column_slice(&h);
+    let tr = m.trace().max(f64::MIN_POSITIVE);
+    // h's eigenvalue moves above every other: the smallest of the rest becomes the smallest
+    let deflated = m + h * h.transpose() * tr;
+    let start: [f64; 9] = std::array::from_fn(|i| 1.0 + 0.1 * i as f64);
+    let Some(h8) = inverse_iteration_steps(&deflated, &start, 12) else {
+        return full();
+    };
+    let mut x = Vec9::from_element(1.0);
+    for _ in 0..30 {
+        x = m * x;
+        let nrm = x.norm();
+        if !(nrm > 0.0 && nrm.is_finite()) {
+            return full();
+        }
+        x /= nrm;
+    }
+    [
+        rayleigh(&h).max(0.0),
+        rayleigh(&Vec9::from_column_slice(&h8)).max(0.0),
+        rayleigh(&x).max(0.0),
+    ]
 }
+
+/// 9-vector.
+type Vec9 = nalgebra::SVector<f64, 9>;
 
 fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
     let eig = SymmetricEigen::new(*m);
@@ -84,16 +121,21 @@ fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
 /// current model (3 Cholesky solves, ≈ 6× cheaper than a full eigen-decomposition; FLOOR.md
 /// measured the same H to 1e-13). `None` if the shifted matrix is not positive definite.
 fn inverse_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
+    inverse_iteration_steps(m, warm, 3)
+}
+
+/// Inverse iteration with a given number of steps.
+fn inverse_iteration_steps(m: &Matrix9, warm: &[f64; 9], steps: usize) -> Option<[f64; 9]> {
     let shift = 1e-13 * m.trace().max(f64::MIN_POSITIVE);
     let shifted = m + Matrix9::identity() * shift;
     let chol = shifted.cholesky()?;
-    let mut x = nalgebra::SVector::<f64, 9>::from_column_slice(warm);
+    let mut x = Vec9::from_column_slice(warm);
     let nrm = x.norm();
     if !(nrm > 0.0) {
         return None;
     }
     x /= nrm;
-    for _ in 0..3 {
+    for _ in 0..steps {
         x = chol.solve(&x);
         let nrm = x.norm();
         if !(nrm > 0.0 && nrm.is_finite()) {
@@ -143,5 +185,42 @@ impl LoScratch {
     ) -> usize {
         residuals(isa, h, d, &mut self.r2);
         self.inl.gather(isa, d, &self.r2, scorer)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::scorer::MsacScorer;
+    use super::*;
+
+    #[test]
+    fn spectrum_matches_the_full_decomposition() {
+        let n = 300;
+        let d = SoaData {
+            x: (0..n).map(|i| (f64::from(i) * 0.37).sin()).collect(),
+            y: (0..n).map(|i| (f64::from(i) * 0.11).cos()).collect(),
+            u: (0..n)
+                .map(|i| (f64::from(i) * 0.37).sin() * 1.1 + 0.01 * (f64::from(i)).sin())
+                .collect(),
+            v: (0..n).map(|i| (f64::from(i) * 0.11).cos() * 0.9).collect(),
+        };
+        let mut inl = Inliers::default();
+        let isa = Isa::detect();
+        inl.gather(
+            isa,
+            &d,
+            &vec![0.0; n as usize],
+            MsacScorer { threshold_sq: 1.0 },
+        );
+        let m = normal_matrix(isa, &inl);
+        let r = refit(isa, &inl, &[1.1, 0.0, 0.0, 0.0, 0.9, 0.0, 0.0, 0.0, 1.0]).unwrap();
+        let eig = SymmetricEigen::new(m);
+        let mut e: Vec<f64> = eig.eigenvalues.iter().copied().collect();
+        e.sort_by(f64::total_cmp);
+        let s = spectrum(&m, &r.h);
+        assert!((s[0] - e[0]).abs() <= 1e-9 * e[0], "{s:?} vs {e:?}");
+        for (got, want) in s[1..].iter().zip([e[1], e[8]]) {
+            assert!((got - want).abs() <= 0.01 * want, "{s:?} vs {e:?}");
+        }
     }
 }

@@ -35,9 +35,7 @@ pub use degeneracy::{CONDITIONING_TOLERANCE, OFF_LINE_FACTOR, SPREAD_FACTOR};
 pub(crate) use driver::{run, LoopConfig};
 pub(crate) use kernel::cost_of;
 pub use kernel::{msac_score, Isa, SoaData};
-pub(crate) use local_opt::{
-    eigenvalues, normal_matrix, refit, LoScratch, Matrix9, POLISH_MAX_ROUNDS,
-};
+pub(crate) use local_opt::{normal_matrix, refit, spectrum, LoScratch, Matrix9, POLISH_MAX_ROUNDS};
 pub use options::{
     RobustMethod, RobustOptions, DEFAULT_CONFIDENCE, DEFAULT_DRAWS_PER_ITERATION,
     DEFAULT_MAX_ITERATIONS, DEFAULT_THRESHOLD,

@@ -74,9 +74,15 @@ impl Sprt {
         }
         let c = (1.0 - d) * ((1.0 - d) / (1.0 - e)).ln() + d * (d / e).ln();
         let k = SPRT_T_M * c;
+        // A = K + 1 + ln A by fixed-point iteration (it contracts fast: |d/dA ln A| = 1/A)
         let mut a = k + 1.0;
         for _ in 0..20 {
-            a = k + 1.0 + a.ln();
+            let next = k + 1.0 + a.ln();
+            let done = (next - a).abs() <= 1e-9 * next;
+            a = next;
+            if done {
+                break;
+            }
         }
         self.a = a;
         self.log_a = a.ln();
