@@ -199,6 +199,32 @@ fn prosac_solves_five_percent_inliers() {
 }
 
 #[test]
+fn grouped_input_order_does_not_fool_the_verification() {
+    // Matches often arrive grouped; here every outlier comes first. SPRT reads points front to
+    // back, so without scrambling the rows it rejected every good model on such input.
+    for (seed, method) in [(31u64, RobustMethod::Msac), (32, RobustMethod::LoRansac)] {
+        let p = Problem::generate(500, 0.3, 1.0, seed);
+        let mut idx: Vec<usize> = (0..500).collect();
+        idx.sort_by_key(|&i| p.is_inlier[i]);
+        let src: Vec<Point2> = idx.iter().map(|&i| p.src[i]).collect();
+        let dst: Vec<Point2> = idx.iter().map(|&i| p.dst[i]).collect();
+        for s in 0..6 {
+            let opts = RobustOptions {
+                method,
+                seed: s,
+                ..Default::default()
+            };
+            let r = estimate_homography(&src, &dst, &opts).unwrap();
+            assert_eq!(r.stop_reason, StopReason::Converged, "seed {s}");
+            assert!(r.num_inliers >= 330, "seed {s}: {} inliers", r.num_inliers);
+            assert!(p.error_to_truth(&r.h) < 1.0);
+            // the mask is in input order
+            assert!(r.inliers[..150].iter().filter(|m| **m).count() < 10);
+        }
+    }
+}
+
+#[test]
 fn pure_noise_has_no_consensus() {
     let mut rng = homog_core::robust::Rng::new(77);
     let mut pt = || {

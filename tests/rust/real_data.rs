@@ -2,7 +2,8 @@
 
 use crate::common::load_homogr;
 use homog_core::{
-    estimate_homography, homography_dlt, refine_homography, Point2, RefineOptions, RobustOptions,
+    estimate_homography, homography_dlt, refine_homography, Point2, RefineOptions, RobustMethod,
+    RobustOptions,
 };
 
 #[test]
@@ -73,7 +74,7 @@ fn homogr_robust_estimate_within_5px() {
 }
 
 /// Seed sensitivity per pair (a diagnostic, not a gate):
-/// `cargo test --release -p homog-tests -- homogr_seed_sweep --ignored --nocapture`
+/// `[HOMOG_SWEEP_METHOD=msac] cargo test --release -p homog-tests -- homogr_seed_sweep --ignored --nocapture`
 #[test]
 #[ignore = "diagnostic, run by hand"]
 fn homogr_seed_sweep() {
@@ -82,12 +83,27 @@ fn homogr_seed_sweep() {
         let mut bad = 0;
         let mut errs = vec![];
         for seed in 0..24 {
+            let method = std::env::var("HOMOG_SWEEP_METHOD")
+                .ok()
+                .map_or(RobustMethod::default(), |m| m.parse().expect("method name"));
             let o = RobustOptions {
                 seed,
+                method,
                 ..Default::default()
             };
-            let e =
-                estimate_homography(&p.x1, &p.x2, &o).map_or(99.0, |r| p.validation_error(&r.h));
+            let e = estimate_homography(&p.x1, &p.x2, &o).map_or(99.0, |r| {
+                if std::env::var_os("HOMOG_SWEEP_VERBOSE").is_some() {
+                    eprintln!(
+                        "  {} seed {seed}: {} inliers, score {:.4e}, rms {:.3}, {:.3} px",
+                        p.name,
+                        r.num_inliers,
+                        r.score,
+                        r.rms,
+                        p.validation_error(&r.h)
+                    );
+                }
+                p.validation_error(&r.h)
+            });
             if e > 5.0 {
                 bad += 1;
             }

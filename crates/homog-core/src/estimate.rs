@@ -9,7 +9,7 @@ use crate::normalize::Similarity;
 use crate::robust::{
     assess, cost_of, lm_forward, normal_matrix, refit, run, spectrum, Isa, LoScratch, LoopConfig,
     MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer, RobustMethod, RobustOptions,
-    RobustReport, Scorer, SoaData, UniformSampler, POLISH_MAX_ROUNDS,
+    RobustReport, Sampler, Scorer, SoaData, UniformSampler, POLISH_MAX_ROUNDS,
 };
 use crate::types::{check_per_point, validate_correspondences, Point2};
 
@@ -78,7 +78,49 @@ pub fn estimate_homography(
 struct Workspace {
     d: SoaData,
     order: Vec<usize>,
+    ranked: Vec<usize>,
     scratch: LoScratch,
+}
+
+/// `order` ← a permutation of `0..n` that scatters every run of consecutive inputs evenly
+/// over the rows: row k holds input `k·a mod n` for a stride `a ≈ 0.618·n` coprime to `n`
+/// (a Weyl sequence: no input block stays together, and no random numbers are spent).
+fn scramble(n: usize, order: &mut Vec<usize>) {
+    fn gcd(mut a: usize, mut b: usize) -> usize {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    }
+    let mut a = ((n as f64 * 0.618_033_988_749_895) as usize).max(1);
+    while gcd(a, n) != 1 {
+        a += 1;
+    }
+    order.clear();
+    let mut j = 0usize;
+    for _ in 0..n {
+        order.push(j);
+        j += a;
+        if j >= n {
+            j -= n;
+        }
+    }
+}
+
+/// A sampler over ranks, mapped to rows.
+struct Ranked<'a, S> {
+    inner: S,
+    rows: &'a [usize],
+}
+
+impl<S: Sampler> Sampler for Ranked<'_, S> {
+    #[inline]
+    fn sample(&mut self, out: &mut [usize; 4]) {
+        self.inner.sample(out);
+        for i in out.iter_mut() {
+            *i = self.rows[*i];
+        }
+    }
 }
 
 thread_local! {
@@ -94,24 +136,40 @@ fn solve(
     ws: &mut Workspace,
 ) -> Result<RobustReport> {
     let n = src.len();
-    let Workspace { d, order, scratch } = ws;
-    // PROSAC works on data sorted best first; `order[k]` is the input index of row k.
-    order.clear();
-    order.extend(0..n);
+    let Workspace {
+        d,
+        order,
+        ranked,
+        scratch,
+    } = ws;
+    // The rows are the input in a fixed scrambled order (`order[k]` is the input index of row
+    // k): SPRT and the early bail read the rows front to back and assume they come in no
+    // particular order, but matches often arrive grouped (outliers first, sorted by image
+    // position, by track…), and a block of outliers at the front would reject every model.
+    scramble(n, order);
     if let Some(q) = opts.quality {
-        order.sort_by(|&a, &b| q[b].total_cmp(&q[a]).then(a.cmp(&b)));
+        // PROSAC draws by rank (best first): `ranked[r]` is the row of the match of rank r.
+        let mut row_of = vec![0usize; n];
+        for (k, &i) in order.iter().enumerate() {
+            row_of[i] = k;
+        }
+        ranked.clear();
+        ranked.extend(0..n);
+        ranked.sort_by(|&a, &b| q[b].total_cmp(&q[a]).then(a.cmp(&b)));
+        for r in ranked.iter_mut() {
+            *r = row_of[*r];
+        }
     }
     for v in [&mut d.x, &mut d.y, &mut d.u, &mut d.v] {
         v.clear();
     }
     let fill = |out: &mut Vec<f64>, pts: &[Point2], t: &Similarity, y: bool| {
         let (c, k) = (if y { t.centre.y } else { t.centre.x }, t.scale);
-        let coord = |p: &Point2| k * (if y { p.y } else { p.x } - c);
-        if opts.quality.is_some() {
-            out.extend(order.iter().map(|&i| coord(&pts[i])));
-        } else {
-            out.extend(pts.iter().map(coord));
-        }
+        out.extend(
+            order
+                .iter()
+                .map(|&i| k * (if y { pts[i].y } else { pts[i].x } - c)),
+        );
     };
     fill(&mut d.x, src, ts, false);
     fill(&mut d.y, src, ts, true);
@@ -132,6 +190,7 @@ fn solve(
         dst,
         d,
         order,
+        ranked,
         cfg: &cfg,
         opts,
         ts,
@@ -151,6 +210,7 @@ struct Run<'a> {
     dst: &'a [Point2],
     d: &'a SoaData,
     order: &'a [usize],
+    ranked: &'a [usize],
     cfg: &'a LoopConfig,
     opts: &'a RobustOptions<'a>,
     ts: &'a Similarity,
@@ -163,6 +223,7 @@ impl Run<'_> {
             dst,
             d,
             order,
+            ranked,
             cfg,
             opts,
             ts,
@@ -170,13 +231,11 @@ impl Run<'_> {
         } = *self;
         let n = d.len();
         let res = if opts.quality.is_some() {
-            run(
-                d,
-                scorer,
-                &mut ProsacSampler::new(n, opts.seed),
-                cfg,
-                scratch,
-            )
+            let mut sampler = Ranked {
+                inner: ProsacSampler::new(n, opts.seed),
+                rows: ranked,
+            };
+            run(d, scorer, &mut sampler, cfg, scratch)
         } else {
             run(
                 d,

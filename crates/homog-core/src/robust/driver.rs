@@ -37,8 +37,14 @@ pub(crate) struct LoopResult {
     pub inliers_current: bool,
 }
 
-/// Standard deviations of the inlier ratio the termination bound subtracts (see `bound`).
+/// Standard deviations of the inlier ratio the termination bound subtracts (see `bound`):
+/// [`W_SD_SMALL`] while the consensus has fewer than [`SMALL_CONSENSUS`] inliers (its ratio is
+/// least certain there, and such problems are small, so the extra draws cost little), else this.
 const W_SD: f64 = 1.0;
+/// See [`W_SD`].
+const W_SD_SMALL: f64 = 2.0;
+/// See [`W_SD`].
+const SMALL_CONSENSUS: usize = 50;
 
 /// Samples drawn from the current inliers to estimate how often an all-inlier sample passes.
 const PASS_RATE_SAMPLES: usize = 64;
@@ -161,14 +167,24 @@ fn run_impl<S: Scorer, Smp: Sampler>(
         };
         iterations += 1;
         let best_cost = best.as_ref().map_or(f64::INFINITY, |b| b.cost);
+        let best_inliers = best.as_ref().map_or(0, |b| b.inliers);
         let verify = if sprt.active() { Some(&sprt) } else { None };
-        match score(isa, &h, d, scorer, best_cost, verify) {
+        // With LO, a model with more inliers than the best but a higher cost (noisy inliers:
+        // a minimal sample fits them loosely) is refitted too — it may beat the best once
+        // refitted. Without LO only a lower cost counts, so bail out on cost alone.
+        let inlier_bar = if cfg.local_optimization {
+            best_inliers
+        } else {
+            usize::MAX
+        };
+        match score(isa, &h, d, scorer, best_cost, inlier_bar, verify) {
             Outcome::SprtRejected { evaluated, inliers } => {
                 sprt.observe_rejected(inliers, evaluated);
             }
             Outcome::Bailed => {}
             Outcome::Scored { cost, inliers } => {
-                if cost >= best_cost {
+                let contender = cost >= best_cost;
+                if contender && !(cfg.local_optimization && inliers > best_inliers) {
                     continue;
                 }
                 let mut cand = Best {
@@ -183,6 +199,11 @@ fn run_impl<S: Scorer, Smp: Sampler>(
                 if cfg.local_optimization {
                     lo_runs += 1;
                     gathered = local_optimization(isa, d, scorer, scratch, &mut cand);
+                }
+                if !(cand.cost < best_cost) {
+                    // a contender that stayed behind the best (its LO overwrote `scratch.inl`)
+                    inl_is_best = false;
+                    continue;
                 }
                 if !gathered {
                     scratch.inl.gather(isa, d, &scratch.r2, scorer);
@@ -251,10 +272,16 @@ fn local_optimization<S: Scorer>(
 
 /// Draws needed for the confidence with `inliers` of `n`. The bound assumes the best model's
 /// inliers are the true ones; with few of them the ratio is uncertain (ambiguous real pairs
-/// such as homogr ExtremeZoom), so use its lower bound, w − 2·sd(w), floored at w/2.
+/// such as homogr ExtremeZoom), so use a lower bound, w − k·sd(w) (k from [`W_SD`]), floored
+/// at w/2.
 fn bound(inliers: usize, n: usize, confidence: f64, acceptance: f64) -> usize {
     let w = inliers as f64 / n as f64;
-    let w_low = (w - W_SD * (w * (1.0 - w) / n as f64).sqrt()).max(0.5 * w);
+    let k = if inliers < SMALL_CONSENSUS {
+        W_SD_SMALL
+    } else {
+        W_SD
+    };
+    let w_low = (w - k * (w * (1.0 - w) / n as f64).sqrt()).max(0.5 * w);
     required_iterations(w_low, confidence, acceptance)
 }
 

@@ -81,6 +81,7 @@ pub fn msac_score(isa: Isa, h: &[f64; 9], d: &SoaData, threshold_sq: f64) -> (f6
         d,
         super::scorer::MsacScorer { threshold_sq },
         f64::INFINITY,
+        usize::MAX,
         None,
     ) {
         Outcome::Scored { cost, inliers } => (cost, inliers),
@@ -195,6 +196,7 @@ fn score_impl<S: Scorer, const FMA: bool>(
     d: &SoaData,
     scorer: S,
     best_cost: f64,
+    best_inliers: usize,
     sprt: Option<&Sprt>,
     mut out: Option<&mut [f64]>,
 ) -> Outcome {
@@ -232,7 +234,8 @@ fn score_impl<S: Scorer, const FMA: bool>(
                 };
             }
         }
-        if cost > best_cost {
+        // it can neither win on cost nor reach more inliers than the best
+        if cost > best_cost && inliers + (n - end) <= best_inliers {
             return Outcome::Bailed;
         }
         start = end;
@@ -269,11 +272,12 @@ macro_rules! isa_dispatch {
 isa_dispatch! {
     /// Score one hypothesis (row-major H in the data's frame), writing its squared residuals
     /// to `out` (as far as it got) when given.
-    fn score_out<S: Scorer>(h: &[f64; 9], d: &SoaData, scorer: S, best: f64, sprt: Option<&Sprt>, out: Option<&mut [f64]>) -> Outcome
+    fn score_out<S: Scorer>(h: &[f64; 9], d: &SoaData, scorer: S, best: f64, best_inliers: usize, sprt: Option<&Sprt>, out: Option<&mut [f64]>) -> Outcome
         => score_impl;
 }
 
-/// Score one hypothesis (row-major H in the data's frame).
+/// Score one hypothesis (row-major H in the data's frame). It bails out once it can neither
+/// cost less than `best` nor have more inliers than `best_inliers`.
 #[inline]
 pub(crate) fn score<S: Scorer>(
     isa: Isa,
@@ -281,13 +285,14 @@ pub(crate) fn score<S: Scorer>(
     d: &SoaData,
     scorer: S,
     best: f64,
+    best_inliers: usize,
     sprt: Option<&Sprt>,
 ) -> Outcome {
-    score_out(isa, h, d, scorer, best, sprt, None)
+    score_out(isa, h, d, scorer, best, best_inliers, sprt, None)
 }
 
 /// Score one hypothesis without SPRT, writing its squared residuals to `out` (complete when
-/// the outcome is [`Outcome::Scored`]).
+/// the outcome is [`Outcome::Scored`]); it bails out as soon as it costs more than `best`.
 pub(crate) fn score_into<S: Scorer>(
     isa: Isa,
     h: &[f64; 9],
@@ -296,7 +301,7 @@ pub(crate) fn score_into<S: Scorer>(
     best: f64,
     out: &mut [f64],
 ) -> Outcome {
-    score_out(isa, h, d, scorer, best, None, Some(out))
+    score_out(isa, h, d, scorer, best, usize::MAX, None, Some(out))
 }
 
 #[inline(always)]
@@ -351,8 +356,8 @@ mod tests {
         };
         let h = [1.0, 0.1, 0.02, -0.05, 0.95, 0.01, 0.01, 0.02, 1.0];
         let s = MsacScorer { threshold_sq: 0.01 };
-        let a = score_impl::<MsacScorer, false>(&h, &d, s, f64::INFINITY, None, None);
-        let b = score(Isa::detect(), &h, &d, s, f64::INFINITY, None);
+        let a = score_impl::<MsacScorer, false>(&h, &d, s, f64::INFINITY, usize::MAX, None, None);
+        let b = score(Isa::detect(), &h, &d, s, f64::INFINITY, usize::MAX, None);
         match (a, b) {
             (
                 Outcome::Scored {
