@@ -108,11 +108,17 @@ pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Point2>> {
         name,
         "(N, 2) or (N, 1, 2)",
         |s| matches!(s, [_, 2] | [_, 1, 2]),
-        |v| {
-            v.rows()
+        |v| match v.as_slice() {
+            // the common case, a C-ordered (N, 2) float64 array: read it straight
+            Some(flat) => flat
+                .chunks_exact(2)
+                .map(|r| Point2::new(r[0], r[1]))
+                .collect(),
+            None => v
+                .rows()
                 .into_iter()
                 .map(|r| Point2::new(r[0], r[1]))
-                .collect()
+                .collect(),
         },
     )
 }

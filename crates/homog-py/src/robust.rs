@@ -1,5 +1,5 @@
 //! Robust estimation: `estimate_homography`, `find_homography` (OpenCV-shaped) and
-//! `estimate_homography_batch` (rayon, GIL released).
+//! `estimate_homography_batch` (worker threads, GIL released while solving).
 //!
 //! The keyword names are exactly `RobustOptions::FIELD_NAMES` and the defaults come from
 //! `RobustOptions::default()`; the `text_signature`s repeat them for `help()` and
@@ -10,7 +10,6 @@ use numpy::ndarray::Array2;
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rayon::prelude::*;
 
 use crate::convert;
 use crate::errors::to_py_err;
@@ -288,7 +287,7 @@ fn pair_item(item: &Bound<'_, PyAny>) -> PyResult<Problem> {
     Problem::new(&item.get_item(0)?, &item.get_item(1)?, quality.as_ref())
 }
 
-/// Solve many problems in parallel (rayon, GIL released), with the same options for each.
+/// Solve many problems in parallel (GIL released while solving), with the same options for each.
 ///
 /// Every problem gets the same options, seed included, so result ``i`` is bit-identical to
 /// ``estimate_homography(src_i, dst_i, **options)``; the thread count does not change any
@@ -357,15 +356,7 @@ pub fn estimate_homography_batch(
         seed,
         refine,
     )?;
-    let mut problems = Vec::new();
-    for (i, item) in pairs.try_iter()?.enumerate() {
-        problems.push(
-            item.and_then(|it| pair_item(&it))
-                .map_err(|e| in_pair(py, &e, i))?,
-        );
-    }
-    let reports: Vec<homog_core::Result<RobustReport>> =
-        py.detach(|| problems.par_iter().map(|p| p.solve(&base)).collect());
+    let reports = solve_overlapped(py, pairs, &base)?;
     reports
         .into_iter()
         .enumerate()
@@ -374,6 +365,83 @@ pub fn estimate_homography_batch(
                 .map_err(|e| in_pair(py, &to_py_err(e), i))
         })
         .collect()
+}
+
+/// Items handed to the pool at a time.
+const BATCH_CHUNK: usize = 32;
+
+/// Solve every item of `pairs` with `base`: this thread converts the items, a chunk at a time
+/// (with the GIL), and hands each chunk to rayon's pool (`RAYON_NUM_THREADS`), which solves
+/// it without the GIL while the next chunk is converted. The conversion is serial Python work;
+/// overlapping it with the estimation is what lets 2 cores approach 2× over a loop of single
+/// calls. When the pool falls behind, this thread solves a chunk itself (GIL released), which
+/// keeps only a few converted chunks alive at a time. A conversion error is returned once the
+/// chunks already handed over are done (their results are discarded).
+fn solve_overlapped(
+    py: Python<'_>,
+    pairs: &Bound<'_, PyAny>,
+    base: &RobustOptions<'static>,
+) -> PyResult<Vec<homog_core::Result<RobustReport>>> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Mutex;
+    type Solved = Vec<(usize, Vec<homog_core::Result<RobustReport>>)>;
+    let pairs = pairs.clone().unbind();
+    let max_pending = 2 * rayon::current_num_threads().max(1);
+    let solved: Mutex<Solved> = Mutex::new(Vec::new());
+    let pending = AtomicUsize::new(0);
+    let solve_chunk = |first: usize, chunk: Vec<Problem>| {
+        let out: Vec<_> = chunk.iter().map(|p| p.solve(base)).collect();
+        if let Ok(mut v) = solved.lock() {
+            v.push((first, out));
+        }
+    };
+    let total = py.detach(|| {
+        rayon::in_place_scope(|scope| {
+            Python::attach(|py| -> PyResult<usize> {
+                let mut chunk = Vec::with_capacity(BATCH_CHUNK);
+                let mut first = 0;
+                let mut count = 0;
+                let hand_over = |first: usize, chunk: Vec<Problem>| {
+                    if pending.load(Ordering::Acquire) >= max_pending {
+                        py.detach(|| solve_chunk(first, chunk));
+                    } else {
+                        pending.fetch_add(1, Ordering::AcqRel);
+                        let (solve_chunk, pending) = (&solve_chunk, &pending);
+                        scope.spawn(move |_| {
+                            solve_chunk(first, chunk);
+                            pending.fetch_sub(1, Ordering::AcqRel);
+                        });
+                    }
+                };
+                for (i, item) in pairs.bind(py).try_iter()?.enumerate() {
+                    let p = item
+                        .and_then(|it| pair_item(&it))
+                        .map_err(|e| in_pair(py, &e, i))?;
+                    chunk.push(p);
+                    count += 1;
+                    if chunk.len() == BATCH_CHUNK {
+                        hand_over(first, std::mem::take(&mut chunk));
+                        first = count;
+                    }
+                }
+                if !chunk.is_empty() {
+                    hand_over(first, chunk);
+                }
+                Ok(count)
+            })
+        })
+    })?;
+    let mut solved = solved
+        .into_inner()
+        .map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("a batch worker panicked"))?;
+    solved.sort_unstable_by_key(|(i, _)| *i);
+    let out: Vec<_> = solved.into_iter().flat_map(|(_, r)| r).collect();
+    if out.len() != total {
+        return Err(pyo3::exceptions::PyRuntimeError::new_err(
+            "a batch worker panicked",
+        ));
+    }
+    Ok(out)
 }
 
 /// `RobustOptions::default()` as a dict keyed by `RobustOptions::FIELD_NAMES` (for tests).
