@@ -47,7 +47,7 @@ const W_SD_SMALL: f64 = 2.0;
 const SMALL_CONSENSUS: usize = 50;
 
 /// Samples drawn from the current inliers to estimate how often an all-inlier sample passes.
-const PASS_RATE_SAMPLES: usize = 64;
+const PASS_RATE_SAMPLES: usize = 32;
 
 /// Fraction of random 4-subsets of the inliers that pass the minimal solver's checks (at least
 /// `1 / PASS_RATE_SAMPLES`, so the bound stays finite).

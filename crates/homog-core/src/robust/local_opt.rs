@@ -162,9 +162,10 @@ pub(crate) struct LoScratch {
 impl LoScratch {
     /// Size every buffer for `n` data, reusing the allocations of an earlier run.
     pub fn resize(&mut self, n: usize) {
+        // every entry is written before it is read: no need to clear
         for r in [&mut self.r2, &mut self.r2_alt] {
-            r.clear();
             r.resize(n, 0.0);
+            r.truncate(n);
         }
         self.inl.len = 0;
         self.inl_alt.len = 0;
