@@ -374,8 +374,8 @@ const BATCH_CHUNK: usize = 32;
 /// (with the GIL), and hands each chunk to rayon's pool (`RAYON_NUM_THREADS`), which solves
 /// it without the GIL while the next chunk is converted. The conversion is serial Python work;
 /// overlapping it with the estimation is what lets 2 cores approach 2× over a loop of single
-/// calls. When the pool falls behind, this thread solves a chunk itself (GIL released), which
-/// keeps only a few converted chunks alive at a time. A conversion error is returned once the
+/// calls. When the pool falls behind, this thread waits for it (GIL released), which keeps
+/// only a few converted chunks alive at a time. A conversion error is returned once the
 /// chunks already handed over are done (their results are discarded).
 fn solve_overlapped(
     py: Python<'_>,
@@ -403,15 +403,20 @@ fn solve_overlapped(
                 let mut count = 0;
                 let hand_over = |first: usize, chunk: Vec<Problem>| {
                     if pending.load(Ordering::Acquire) >= max_pending {
-                        py.detach(|| solve_chunk(first, chunk));
-                    } else {
-                        pending.fetch_add(1, Ordering::AcqRel);
-                        let (solve_chunk, pending) = (&solve_chunk, &pending);
-                        scope.spawn(move |_| {
-                            solve_chunk(first, chunk);
-                            pending.fetch_sub(1, Ordering::AcqRel);
+                        // the pool is behind: wait for it without the GIL (solving here
+                        // instead would put one thread more than cores on the CPUs)
+                        py.detach(|| {
+                            while pending.load(Ordering::Acquire) >= max_pending {
+                                std::thread::sleep(std::time::Duration::from_micros(100));
+                            }
                         });
                     }
+                    pending.fetch_add(1, Ordering::AcqRel);
+                    let (solve_chunk, pending) = (&solve_chunk, &pending);
+                    scope.spawn(move |_| {
+                        solve_chunk(first, chunk);
+                        pending.fetch_sub(1, Ordering::AcqRel);
+                    });
                 };
                 for (i, item) in pairs.bind(py).try_iter()?.enumerate() {
                     let p = item
