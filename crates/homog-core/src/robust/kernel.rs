@@ -13,11 +13,9 @@
 use super::scorer::Scorer;
 use super::sprt::Sprt;
 
-/// Points per block: residuals are computed a block at a time (vectorised), then the SPRT and
-/// the bail are checked once per block.
-pub(crate) const BLOCK: usize = 64;
-/// The first block when SPRT is on (then 32, then [`BLOCK`]).
-const FIRST_BLOCK: usize = 16;
+/// Points per block (at most): residuals are computed a block at a time (vectorised), then
+/// the SPRT and the bail are checked once per block.
+pub(crate) const BLOCK: usize = 256;
 
 /// Correspondences as structure of arrays (the loop keeps them Hartley-normalised).
 #[derive(Debug, Clone, Default)]
@@ -205,9 +203,10 @@ fn score_impl<S: Scorer, const FMA: bool>(
     let mut buf = [0.0f64; BLOCK];
     let (mut cost, mut inliers, mut llr) = (0.0f64, 0usize, 0.0f64);
     let mut start = 0;
-    // Blocks grow from FIRST_BLOCK to BLOCK: a bad model is usually rejected by SPRT within
-    // a few dozen points, and the per-block checks are cheap beside the residuals.
-    let mut len = if sprt.is_some() { FIRST_BLOCK } else { BLOCK };
+    // Blocks grow from SPRT's first block (the fewest points that can reject a model) to
+    // BLOCK: a bad model is usually rejected within the first, and the per-block checks are
+    // cheap beside the residuals.
+    let mut len = sprt.map_or(BLOCK, |s| s.first_block.min(BLOCK));
     while start < n {
         let end = (start + len).min(n);
         let len_now = end - start;

@@ -20,6 +20,9 @@ pub(crate) struct Sprt {
     pub log_in: f64,
     pub log_out: f64,
     pub log_a: f64,
+    /// Points in the first block the kernel evaluates: the fewest that can reject a model with
+    /// no inlier among them (`ln A / ln((1−δ)/(1−ε))`), rounded up to a multiple of 8.
+    pub first_block: usize,
     delta_inliers: f64,
     delta_points: f64,
     delta_used: f64,
@@ -34,6 +37,7 @@ impl Sprt {
             log_in: 0.0,
             log_out: 0.0,
             log_a: f64::INFINITY,
+            first_block: 16,
             // a prior worth 1000 evaluated points at δ0
             delta_inliers: SPRT_DELTA0 * 1000.0,
             delta_points: 1000.0,
@@ -88,6 +92,12 @@ impl Sprt {
         self.log_a = a.ln();
         self.log_in = (d / e).ln();
         self.log_out = ((1.0 - d) / (1.0 - e)).ln();
+        let to_reject = (self.log_a / self.log_out).ceil();
+        self.first_block = if to_reject.is_finite() && to_reject < 64.0 {
+            (to_reject as usize + 1).next_multiple_of(8).max(8)
+        } else {
+            64
+        };
     }
 
     /// The factor `(1 − 1/A)` by which SPRT lowers the chance of accepting a good sample.
