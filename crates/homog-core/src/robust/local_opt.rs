@@ -92,7 +92,7 @@ pub(crate) fn spectrum(m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
         return full();
     };
     let mut x = Vec9::from_element(1.0);
-    for _ in 0..30 {
+    for _ in 0..20 {
         x = m * x;
         let nrm = x.norm();
         if !(nrm > 0.0 && nrm.is_finite()) {
@@ -118,32 +118,83 @@ fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
 }
 
 /// Smallest eigenvector of the PSD normal matrix by inverse iteration warm-started at the
-/// current model (3 Cholesky solves, ≈ 6× cheaper than a full eigen-decomposition; FLOOR.md
-/// measured the same H to 1e-13). `None` if the shifted matrix is not positive definite.
+/// current model: 2 solves with a fixed-size Cholesky factor, ≈ 8× cheaper than a full
+/// eigen-decomposition (FLOOR.md measured 3 steps to give the same H to 1e-13; from a warm
+/// start, with the DLT's null direction well separated, 2 reach the noise level on the
+/// synthetic and homogr data). `None` if the shifted matrix is not positive definite.
 fn inverse_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
-    inverse_iteration_steps(m, warm, 3)
+    inverse_iteration_steps(m, warm, 2)
 }
 
 /// Inverse iteration with a given number of steps.
 fn inverse_iteration_steps(m: &Matrix9, warm: &[f64; 9], steps: usize) -> Option<[f64; 9]> {
     let shift = 1e-13 * m.trace().max(f64::MIN_POSITIVE);
-    let shifted = m + Matrix9::identity() * shift;
-    let chol = shifted.cholesky()?;
-    let mut x = Vec9::from_column_slice(warm);
-    let nrm = x.norm();
-    if !(nrm > 0.0) {
+    let l = cholesky9(m, shift)?;
+    let mut x = *warm;
+    let unit = |x: &mut [f64; 9]| {
+        let nrm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(nrm > 0.0 && nrm.is_finite()) {
+            return false;
+        }
+        x.iter_mut().for_each(|v| *v /= nrm);
+        true
+    };
+    if !unit(&mut x) {
         return None;
     }
-    x /= nrm;
     for _ in 0..steps {
-        x = chol.solve(&x);
-        let nrm = x.norm();
-        if !(nrm > 0.0 && nrm.is_finite()) {
+        x = cholesky9_solve(&l, &x);
+        if !unit(&mut x) {
             return None;
         }
-        x /= nrm;
     }
-    Some(std::array::from_fn(|i| x[i]))
+    Some(x)
+}
+
+/// Lower Cholesky factor of `m + shift·I` (fixed size, fully unrollable: ≈ 3× faster than the
+/// generic factorisation on this size); `None` if not positive definite.
+fn cholesky9(m: &Matrix9, shift: f64) -> Option<[[f64; 9]; 9]> {
+    let mut l = [[0.0f64; 9]; 9];
+    for j in 0..9 {
+        let mut d = m[(j, j)] + shift;
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        let dj = d.sqrt();
+        l[j][j] = dj;
+        for i in j + 1..9 {
+            let mut v = m[(i, j)];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k];
+            }
+            l[i][j] = v / dj;
+        }
+    }
+    Some(l)
+}
+
+/// Solve `L Lᵀ x = b`.
+fn cholesky9_solve(l: &[[f64; 9]; 9], b: &[f64; 9]) -> [f64; 9] {
+    let mut y = [0.0f64; 9];
+    for i in 0..9 {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i][k] * y[k];
+        }
+        y[i] = v / l[i][i];
+    }
+    let mut x = [0.0f64; 9];
+    for i in (0..9).rev() {
+        let mut v = y[i];
+        for k in i + 1..9 {
+            v -= l[k][i] * x[k];
+        }
+        x[i] = v / l[i][i];
+    }
+    x
 }
 
 /// Scratch buffers of the loop, the LO and the polish, allocated once per thread.
