@@ -136,7 +136,9 @@ fn inverse_iteration_steps(m: &Matrix9, warm: &[f64; 9], steps: usize) -> Option
         if !(nrm > 0.0 && nrm.is_finite()) {
             return false;
         }
-        x.iter_mut().for_each(|v| *v /= nrm);
+        for v in x.iter_mut() {
+            *v /= nrm;
+        }
         true
     };
     if !unit(&mut x) {
