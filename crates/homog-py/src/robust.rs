@@ -383,12 +383,14 @@ fn solve_overlapped(
     base: &RobustOptions<'static>,
 ) -> PyResult<Vec<homog_core::Result<RobustReport>>> {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    use std::sync::Mutex;
+    use std::sync::{Condvar, Mutex};
     type Solved = Vec<(usize, Vec<homog_core::Result<RobustReport>>)>;
     let pairs = pairs.clone().unbind();
     let max_pending = 2 * rayon::current_num_threads().max(1);
     let solved: Mutex<Solved> = Mutex::new(Vec::new());
     let pending = AtomicUsize::new(0);
+    // the converting thread sleeps on `room` while `max_pending` chunks wait for the pool
+    let (lock, room) = (Mutex::new(()), Condvar::new());
     let solve_chunk = |first: usize, chunk: Vec<Problem>| {
         let out: Vec<_> = chunk.iter().map(|p| p.solve(base)).collect();
         if let Ok(mut v) = solved.lock() {
@@ -406,16 +408,21 @@ fn solve_overlapped(
                         // the pool is behind: wait for it without the GIL (solving here
                         // instead would put one thread more than cores on the CPUs)
                         py.detach(|| {
-                            while pending.load(Ordering::Acquire) >= max_pending {
-                                std::thread::sleep(std::time::Duration::from_micros(100));
+                            if let Ok(guard) = lock.lock() {
+                                let _unused = room.wait_while(guard, |()| {
+                                    pending.load(Ordering::Acquire) >= max_pending
+                                });
                             }
                         });
                     }
                     pending.fetch_add(1, Ordering::AcqRel);
-                    let (solve_chunk, pending) = (&solve_chunk, &pending);
+                    let (solve_chunk, pending, lock, room) = (&solve_chunk, &pending, &lock, &room);
                     scope.spawn(move |_| {
                         solve_chunk(first, chunk);
+                        // under the lock, so the waiter cannot miss the wake-up
+                        let _held = lock.lock();
                         pending.fetch_sub(1, Ordering::AcqRel);
+                        room.notify_one();
                     });
                 };
                 for (i, item) in pairs.bind(py).try_iter()?.enumerate() {
