@@ -367,15 +367,35 @@ pub fn estimate_homography_batch(
         .collect()
 }
 
+/// The batch's worker pool: one thread fewer than rayon's global pool (`RAYON_NUM_THREADS`,
+/// default one per CPU), at least one — the calling thread, which converts the items, is the
+/// last worker, so the CPUs are not oversubscribed.
+fn batch_pool() -> &'static rayon::ThreadPool {
+    static POOL: std::sync::OnceLock<rayon::ThreadPool> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| {
+        let threads = rayon::current_num_threads().saturating_sub(1).max(1);
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("homog-batch-{i}"))
+            .build()
+            .unwrap_or_else(|_| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .expect("a one-thread pool")
+            })
+    })
+}
+
 /// Items handed to the pool at a time.
 const BATCH_CHUNK: usize = 32;
 
 /// Solve every item of `pairs` with `base`: this thread converts the items, a chunk at a time
-/// (with the GIL), and hands each chunk to rayon's pool (`RAYON_NUM_THREADS`), which solves
-/// it without the GIL while the next chunk is converted. The conversion is serial Python work;
+/// (with the GIL), and hands each chunk to the batch pool (`batch_pool`), which solves it
+/// without the GIL while the next chunk is converted. The conversion is serial Python work;
 /// overlapping it with the estimation is what lets 2 cores approach 2× over a loop of single
-/// calls. When the pool falls behind, this thread waits for it (GIL released), which keeps
-/// only a few converted chunks alive at a time. A conversion error is returned once the
+/// calls. When the pool falls behind, this thread solves a chunk itself (GIL released), which
+/// keeps only a few converted chunks alive at a time. A conversion error is returned once the
 /// chunks already handed over are done (their results are discarded).
 fn solve_overlapped(
     py: Python<'_>,
@@ -383,14 +403,12 @@ fn solve_overlapped(
     base: &RobustOptions<'static>,
 ) -> PyResult<Vec<homog_core::Result<RobustReport>>> {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    use std::sync::{Condvar, Mutex};
+    use std::sync::Mutex;
     type Solved = Vec<(usize, Vec<homog_core::Result<RobustReport>>)>;
     let pairs = pairs.clone().unbind();
-    let max_pending = 2 * rayon::current_num_threads().max(1);
+    let max_pending = 2 * batch_pool().current_num_threads();
     let solved: Mutex<Solved> = Mutex::new(Vec::new());
     let pending = AtomicUsize::new(0);
-    // the converting thread sleeps on `room` while `max_pending` chunks wait for the pool
-    let (lock, room) = (Mutex::new(()), Condvar::new());
     let solve_chunk = |first: usize, chunk: Vec<Problem>| {
         let out: Vec<_> = chunk.iter().map(|p| p.solve(base)).collect();
         if let Ok(mut v) = solved.lock() {
@@ -398,32 +416,24 @@ fn solve_overlapped(
         }
     };
     let total = py.detach(|| {
-        rayon::in_place_scope(|scope| {
+        batch_pool().in_place_scope(|scope| {
             Python::attach(|py| -> PyResult<usize> {
                 let mut chunk = Vec::with_capacity(BATCH_CHUNK);
                 let mut first = 0;
                 let mut count = 0;
                 let hand_over = |first: usize, chunk: Vec<Problem>| {
                     if pending.load(Ordering::Acquire) >= max_pending {
-                        // the pool is behind: wait for it without the GIL (solving here
-                        // instead would put one thread more than cores on the CPUs)
-                        py.detach(|| {
-                            if let Ok(guard) = lock.lock() {
-                                let _unused = room.wait_while(guard, |()| {
-                                    pending.load(Ordering::Acquire) >= max_pending
-                                });
-                            }
+                        // the pool is behind: solve this chunk here, without the GIL (the pool
+                        // has one thread fewer than the CPUs, so this thread is the last one)
+                        py.detach(|| solve_chunk(first, chunk));
+                    } else {
+                        pending.fetch_add(1, Ordering::AcqRel);
+                        let (solve_chunk, pending) = (&solve_chunk, &pending);
+                        scope.spawn(move |_| {
+                            solve_chunk(first, chunk);
+                            pending.fetch_sub(1, Ordering::AcqRel);
                         });
                     }
-                    pending.fetch_add(1, Ordering::AcqRel);
-                    let (solve_chunk, pending, lock, room) = (&solve_chunk, &pending, &lock, &room);
-                    scope.spawn(move |_| {
-                        solve_chunk(first, chunk);
-                        // under the lock, so the waiter cannot miss the wake-up
-                        let _held = lock.lock();
-                        pending.fetch_sub(1, Ordering::AcqRel);
-                        room.notify_one();
-                    });
                 };
                 for (i, item) in pairs.bind(py).try_iter()?.enumerate() {
                     let p = item
