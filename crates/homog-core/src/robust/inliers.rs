@@ -3,7 +3,7 @@
 //! pass after scoring — the LO/polish refits, the degeneracy tests, the LM polish — runs over
 //! the inliers only, with unit-stride vectorised loops, instead of over all N points with a mask.
 
-use super::kernel::{Isa, SoaData};
+use super::kernel::{fma, Isa, SoaData};
 use super::scorer::Scorer;
 #[cfg(target_arch = "x86_64")]
 use super::simd;
@@ -31,13 +31,7 @@ impl Inliers {
     /// `r² < t²`): one branch-free pass (every row is written, the cursor advances on inliers).
     pub fn gather<S: Scorer>(&mut self, isa: Isa, d: &SoaData, r2: &[f64], scorer: S) -> usize {
         let n = d.len();
-        for a in [
-            &mut self.x,
-            &mut self.y,
-            &mut self.u,
-            &mut self.v,
-            &mut self.w,
-        ] {
+        for a in self.columns() {
             a.resize(n + PAD, 0.0);
         }
         self.idx.resize(n + PAD, 0);
@@ -75,16 +69,21 @@ impl Inliers {
         self.finish(k)
     }
 
-    /// Zero the padding after `k` inliers.
-    fn finish(&mut self, k: usize) -> usize {
-        let padded = k.div_ceil(PAD) * PAD;
-        for a in [
+    /// The five f64 columns.
+    fn columns(&mut self) -> [&mut Vec<f64>; 5] {
+        [
             &mut self.x,
             &mut self.y,
             &mut self.u,
             &mut self.v,
             &mut self.w,
-        ] {
+        ]
+    }
+
+    /// Zero the padding after `k` inliers.
+    fn finish(&mut self, k: usize) -> usize {
+        let padded = k.div_ceil(PAD) * PAD;
+        for a in self.columns() {
             a[k..padded].fill(0.0);
         }
         self.len = k;
@@ -104,15 +103,6 @@ impl Inliers {
     /// The arrays up to the padding.
     pub fn padded(&self) -> usize {
         self.len.div_ceil(PAD) * PAD
-    }
-}
-
-#[inline(always)]
-fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA {
-        a.mul_add(b, c)
-    } else {
-        a * b + c
     }
 }
 

@@ -134,8 +134,9 @@ pub(crate) enum Outcome {
     Bailed,
 }
 
+/// `a·b + c`, fused only in the FMA instantiation (elsewhere `mul_add` is a libm call).
 #[inline(always)]
-fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+pub(crate) fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
     if FMA {
         a.mul_add(b, c)
     } else {

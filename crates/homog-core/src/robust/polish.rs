@@ -11,19 +11,10 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::inliers::{Inliers, PAD};
-use super::kernel::Isa;
+use super::kernel::{fma, Isa};
 
 /// Number of per-point sums.
 const SUMS: usize = 28;
-
-#[inline(always)]
-fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA {
-        a.mul_add(b, c)
-    } else {
-        a * b + c
-    }
-}
 
 /// The 28 sums of one point (see the module docs), in the order: `s·(xx, xy, x, yy, y, 1)`,
 /// `s·û·(xx, xy, yy, x, y)`, `s·v̂·(…)`, `s·(û² + v̂²)·(xx, xy, yy)`, `r_u·p/w`, `r_v·p/w`,
