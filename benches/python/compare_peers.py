@@ -186,12 +186,16 @@ def oracle(src, dst, is_in):
 # --------------------------------------------------------------------------------------------
 
 
-def header(argv):
-    def sh(cmd):
-        try:
-            return subprocess.run(cmd, shell=True, capture_output=True, text=True).stdout.strip()
-        except OSError:
-            return ""
+def sh(cmd):
+    try:
+        return subprocess.run(cmd, shell=True, capture_output=True, text=True).stdout.strip()
+    except OSError:
+        return ""
+
+
+def provenance(argv):
+    """The header lines every benchmark script prints: command, date, versions, which homog
+    build ran, CPU."""
     cpu = sh("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2-").strip() or platform.processor()
     fam = sh("grep -m1 'cpu family' /proc/cpuinfo | cut -d: -f2-").strip()
     mod = sh("grep -m1 '^model\\s*:' /proc/cpuinfo | cut -d: -f2-").strip()
@@ -214,6 +218,10 @@ def header(argv):
         print(f"# homog build (HOMOG_BENCH_BUILD): {os.environ['HOMOG_BENCH_BUILD']}")
     print(f"# cpu: {cpu} (family {fam}, model {mod}), {os.cpu_count()} logical CPUs; "
           f"avx2: {'yes' if avx2 == 'avx2' else 'NO'}; fma: {'yes' if fma == 'fma' else 'NO'}")
+
+
+def header(argv):
+    provenance(argv)
     print(f"# threads: cv2.getNumThreads()={cv2.getNumThreads()}, OMP/OPENBLAS/MKL=1; "
           f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print()

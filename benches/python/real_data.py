@@ -35,9 +35,6 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXP
     os.environ[_v] = "1"
 
 import argparse  # noqa: E402
-import datetime  # noqa: E402
-import platform  # noqa: E402
-import subprocess  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
@@ -45,6 +42,9 @@ import numpy as np  # noqa: E402
 import cv2  # noqa: E402
 import poselib  # noqa: E402
 import homog  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import compare_peers as cp  # noqa: E402  (the shared provenance header)
 
 cv2.setNumThreads(1)
 
@@ -203,27 +203,8 @@ def dataset(title, pairs, meths, err_fn_of, reps, targets, is_homogr):
 
 
 def header(argv, data):
-    def sh(cmd):
-        return subprocess.run(cmd, shell=True, capture_output=True, text=True).stdout.strip()
-    cpu = sh("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2-").strip() or platform.processor()
-    avx2 = sh("grep -m1 -o avx2 /proc/cpuinfo")
-    print(f"# {' '.join(argv)}")
-    print(f"# date: {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}")
-    print(f"# versions: homog {homog.__version__} ({os.path.dirname(homog.__file__)}), cv2 {cv2.__version__}, "
-          f"poselib {getattr(poselib, '__version__', '?')}, numpy {np.__version__}, "
-          f"python {platform.python_version()}")
-    repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    rev = sh(f"git -C '{repo}' rev-parse --short HEAD")
-    dirty = sh(f"git -C '{repo}' status --porcelain -- crates python Cargo.toml Cargo.lock pyproject.toml | wc -l")
-    so = os.path.join(os.path.dirname(homog.__file__), "_homog.abi3.so")
-    built = (datetime.datetime.fromtimestamp(os.path.getmtime(so)).astimezone().isoformat(timespec="seconds")
-             if os.path.exists(so) else "?")
-    print(f"# homog extension installed {built}; repo now at HEAD {rev or '?'}"
-          f"{f' with {dirty} uncommitted paths under crates/ python/' if dirty not in ('', '0') else ' (clean)'}")
-    if os.environ.get("HOMOG_BENCH_BUILD"):
-        print(f"# homog build (HOMOG_BENCH_BUILD): {os.environ['HOMOG_BENCH_BUILD']}")
-    print(f"# cpu: {cpu}, {os.cpu_count()} logical CPUs; avx2: {'yes' if avx2 == 'avx2' else 'NO'}; "
-          f"cv2 threads {cv2.getNumThreads()}; data: {data}")
+    cp.provenance(argv)
+    print(f"# cv2 threads {cv2.getNumThreads()}; data: {data}")
     print(f"# threshold {THR:g} px for every method; load average at start: "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print()

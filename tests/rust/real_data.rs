@@ -73,46 +73,50 @@ fn homogr_robust_estimate_within_5px() {
     assert!(median <= 1.45, "median {median}");
 }
 
-/// Seed sensitivity per pair (a diagnostic, not a gate):
-/// `[HOMOG_SWEEP_METHOD=msac] cargo test --release -p homog-tests -- homogr_seed_sweep --ignored --nocapture`
+/// Seed sensitivity per pair: over 24 seeds, every pair's median error is within 5 px (most
+/// seeds succeed, not only the default one). Prints each pair's median, worst and failures;
+/// `HOMOG_SWEEP_METHOD=msac` sweeps another method, `HOMOG_SWEEP_VERBOSE=1` prints every run:
+/// `cargo test --release -p homog-tests -- homogr_seed_sweep --nocapture`
 #[test]
-#[ignore = "diagnostic, run by hand"]
 fn homogr_seed_sweep() {
-    let Some(pairs) = load_homogr() else { return };
+    let Some(pairs) = load_homogr() else {
+        eprintln!("skipped: ../shared/data/homogr not found");
+        return;
+    };
+    let method = std::env::var("HOMOG_SWEEP_METHOD")
+        .ok()
+        .map_or(RobustMethod::default(), |m| m.parse().expect("method name"));
+    let verbose = std::env::var_os("HOMOG_SWEEP_VERBOSE").is_some();
+    let mut over = Vec::new();
     for p in &pairs {
-        let mut bad = 0;
-        let mut errs = vec![];
-        for seed in 0..24 {
-            let method = std::env::var("HOMOG_SWEEP_METHOD")
-                .ok()
-                .map_or(RobustMethod::default(), |m| m.parse().expect("method name"));
-            let o = RobustOptions {
-                seed,
-                method,
-                ..Default::default()
-            };
-            let e = estimate_homography(&p.x1, &p.x2, &o).map_or(99.0, |r| {
-                if std::env::var_os("HOMOG_SWEEP_VERBOSE").is_some() {
-                    eprintln!(
-                        "  {} seed {seed}: {} inliers, score {:.4e}, rms {:.3}, {:.3} px",
-                        p.name,
-                        r.num_inliers,
-                        r.score,
-                        r.rms,
-                        p.validation_error(&r.h)
-                    );
-                }
-                p.validation_error(&r.h)
-            });
-            if e > 5.0 {
-                bad += 1;
-            }
-            errs.push(e);
-        }
+        let mut errs: Vec<f64> = (0..24)
+            .map(|seed| {
+                let o = RobustOptions {
+                    seed,
+                    method,
+                    ..Default::default()
+                };
+                estimate_homography(&p.x1, &p.x2, &o).map_or(f64::INFINITY, |r| {
+                    let e = p.validation_error(&r.h);
+                    if verbose {
+                        eprintln!(
+                            "  {} seed {seed}: {} inliers, score {:.4e}, rms {:.3}, {e:.3} px",
+                            p.name, r.num_inliers, r.score, r.rms
+                        );
+                    }
+                    e
+                })
+            })
+            .collect();
         errs.sort_by(f64::total_cmp);
+        let bad = errs.iter().filter(|e| **e > 5.0).count();
         eprintln!(
             "{:>16}: median {:.3} worst {:.3} bad {bad}/24",
             p.name, errs[12], errs[23]
         );
+        if errs[12] >= 5.0 {
+            over.push(p.name.clone());
+        }
     }
+    assert!(over.is_empty(), "median over 24 seeds above 5 px: {over:?}");
 }

@@ -262,6 +262,7 @@ impl Run<'_> {
         if !res.inliers_current {
             scratch.eval_inliers(isa, &hn, d, scorer);
         }
+        // the normal matrix of the final inlier set, when the last refit was fitted on it
         let mut normal = None;
         for _ in 0..POLISH_MAX_ROUNDS {
             let Some(r) = refit(isa, &scratch.inl, &hn) else {
@@ -270,14 +271,11 @@ impl Run<'_> {
             std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
             scratch.eval_inliers(isa, &r.h, d, scorer);
             hn = r.h;
-            normal = Some(r.normal);
             if scratch.inl.same_rows(&scratch.inl_alt) {
+                normal = Some(r.normal);
                 break; // refitting the same set would give the same model
             }
         }
-        let to_pixels =
-            |h: &[f64; 9]| td.inverse_matrix() * Matrix3::from_row_slice(h) * ts.matrix();
-        let singular = || Error::degenerate("the consensus set gives a singular homography");
         if scratch.inl.len < needed {
             return Err(Error::NoConsensus {
                 iterations: res.iterations,
@@ -285,14 +283,13 @@ impl Run<'_> {
             });
         }
         // The degeneracy verdict of the model whose inliers are in `scratch.inl`, with the
-        // eigenvalues of their DLT normal matrix (the last refit's when it was fitted on them).
+        // eigenvalues of their DLT normal matrix.
         let t_n = scorer.threshold_sq().sqrt();
         let verdict = |scratch: &LoScratch, normal: Option<Matrix9>, h: &[f64; 9]| {
             let m = normal.unwrap_or_else(|| normal_matrix(isa, &scratch.inl));
             assess(isa, &scratch.inl, &spectrum(&m, h), t_n, td.scale)
         };
-        let stable = scratch.inl.same_rows(&scratch.inl_alt);
-        let mut degeneracy = verdict(scratch, normal.filter(|_| stable), &hn);
+        let mut degeneracy = verdict(scratch, normal, &hn);
         if degeneracy.is_err() && hn != hn_loop {
             // The polish slid onto a degenerate consensus (the loop's model was checked not to be
             // one): fall back to the loop's model.
@@ -316,7 +313,10 @@ impl Run<'_> {
                 }
             }
         }
-        let h = Homography::from_matrix(to_pixels(&hn)).map_err(|_| singular())?;
+        let h = Homography::from_matrix(
+            td.inverse_matrix() * Matrix3::from_row_slice(&hn) * ts.matrix(),
+        )
+        .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
         // Inlier mask (input order), score (normalised frame, as the loop scored) and RMS
         // (pixels) of the final model, whose residuals are in `scratch.r2`.
         let mut inliers = vec![false; n];

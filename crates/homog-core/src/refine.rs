@@ -278,18 +278,6 @@ pub fn refine_homography(
     initial: &Homography,
     opts: &RefineOptions,
 ) -> Result<Refinement> {
-    refine_impl(src, dst, initial, opts, true)
-}
-
-/// The refinement; without `covariance` the covariance fields are zero (the robust polish
-/// does not need them and skips their extra pass).
-pub(crate) fn refine_impl(
-    src: &[Point2],
-    dst: &[Point2],
-    initial: &Homography,
-    opts: &RefineOptions,
-    covariance: bool,
-) -> Result<Refinement> {
     validate_correspondences(src, dst, 4)?;
     if opts.max_iterations == 0 {
         return Err(Error::InvalidOption {
@@ -399,18 +387,6 @@ pub(crate) fn refine_impl(
         0.0
     };
 
-    if !covariance {
-        return Ok(Refinement {
-            h,
-            initial_rms,
-            rms,
-            sigma,
-            covariance: Matrix9::zeros(),
-            covariance_unit: Matrix9::zeros(),
-            iterations,
-            converged,
-        });
-    }
     // Unweighted Gauss–Newton normal matrix for the covariance.
     let plain = RefineOptions {
         loss: Loss::Squared,

@@ -41,15 +41,29 @@ fn tls_line(s: &[f64; 6]) -> Option<([f64; 2], [f64; 2], f64, f64)> {
     Some(([cx, cy], [-dy, dx], (half_tr - r).max(0.0), half_tr + r))
 }
 
-/// Inliers farther than `tol` from their dominant line (after one re-fit of the line on the
-/// near points). Three vectorised passes over the inliers.
-pub(crate) fn off_line_count(isa: Isa, inl: &Inliers, tol: f64) -> usize {
-    let Some((c, nrm, ..)) = tls_line(&line_sums(isa, inl, None).0) else {
-        return 0;
-    };
+/// The first line fit (centroid, normal, λmin, λmax) of the inliers' destination points: one
+/// pass, shared by the tests below.
+type Line = ([f64; 2], [f64; 2], f64, f64);
+
+/// The inliers' total-least-squares line (one pass).
+fn dominant_line(isa: Isa, inl: &Inliers) -> Option<Line> {
+    tls_line(&line_sums(isa, inl, None).0)
+}
+
+/// Inliers farther than `tol` from their dominant line `first`, after one re-fit of the line
+/// on the points near it: two more vectorised passes.
+fn off_line_count_from(isa: Isa, inl: &Inliers, first: &Line, tol: f64) -> usize {
+    let (c, nrm) = (first.0, first.1);
     let (c, nrm) =
         tls_line(&line_sums(isa, inl, Some((c, nrm, tol))).0).map_or((c, nrm), |(c, n, ..)| (c, n));
     line_sums(isa, inl, Some((c, nrm, tol))).1
+}
+
+/// Inliers farther than `tol` from their dominant line (after one re-fit of the line on the
+/// near points). Three vectorised passes over the inliers.
+#[cfg(test)]
+fn off_line_count(isa: Isa, inl: &Inliers, tol: f64) -> usize {
+    dominant_line(isa, inl).map_or(0, |l| off_line_count_from(isa, inl, &l, tol))
 }
 
 /// Whether at least two inliers lie farther than `tol` from the dominant line — the loop's
@@ -59,13 +73,13 @@ pub(crate) fn off_line_count(isa: Isa, inl: &Inliers, tol: f64) -> usize {
 /// from a line passing within `tol` of the others). Only flatter sets pay the exact count.
 pub(crate) fn has_off_line_pair(isa: Isa, inl: &Inliers, tol: f64, diameter: f64) -> bool {
     let m = inl.len as f64;
-    let Some((_, _, lmin, _)) = tls_line(&line_sums(isa, inl, None).0) else {
+    let Some(first) = dominant_line(isa, inl) else {
         return false;
     };
-    if lmin * m > (m - 1.0) * tol * tol + (diameter + tol) * (diameter + tol) {
+    if first.2 * m > (m - 1.0) * tol * tol + (diameter + tol) * (diameter + tol) {
         return true;
     }
-    off_line_count(isa, inl, tol) >= 2
+    off_line_count_from(isa, inl, &first, tol) >= 2
 }
 
 /// Assess the consensus set: its inliers' destination points, in a frame where the threshold
@@ -78,9 +92,12 @@ pub(crate) fn assess(
     scale: f64,
 ) -> Result<Degeneracy> {
     let n = inl.len;
-    let off = off_line_count(isa, inl, OFF_LINE_FACTOR * threshold);
-    let spread_n = tls_line(&line_sums(isa, inl, None).0)
-        .map_or(0.0, |(_, _, lmin, lmax)| (lmin + lmax).sqrt());
+    let first = dominant_line(isa, inl);
+    let off = first.as_ref().map_or(0, |l| {
+        off_line_count_from(isa, inl, l, OFF_LINE_FACTOR * threshold)
+    });
+    // RMS distance to the centroid: √(trace of the scatter)
+    let spread_n = first.map_or(0.0, |(_, _, lmin, lmax)| (lmin + lmax).sqrt());
     let (s1, s8, s9) = (spectrum[2].sqrt(), spectrum[1].sqrt(), spectrum[0].sqrt());
     let conditioning = if s1 > 0.0 { s8 / s1 } else { 0.0 };
     let singular_gap = if s9 > 0.0 { s8 / s9 } else { f64::INFINITY };

@@ -231,10 +231,10 @@ fn run_impl<S: Scorer, Smp: Sampler>(
     }
 }
 
-/// LO on a new best (`scratch.r2` holds its residuals): weighted DLT refits on its inliers
-/// while each lowers the cost, at most [`LO_MAX_STEPS`]; on return `scratch.r2` holds the
-/// residuals of the (possibly improved) best, and the return value says whether `scratch.inl`
-/// holds its inliers.
+/// LO on a new best or a contender `best` (`scratch.r2` holds its residuals): weighted DLT
+/// refits on its inliers while each lowers its cost, at most [`LO_MAX_STEPS`]; on return
+/// `scratch.r2` holds the residuals of the (possibly improved) model, and the return value
+/// says whether `scratch.inl` holds its inliers.
 fn local_optimization<S: Scorer>(
     isa: Isa,
     d: &SoaData,

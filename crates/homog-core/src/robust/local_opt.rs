@@ -218,7 +218,6 @@ impl LoScratch {
         // every entry is written before it is read: no need to clear
         for r in [&mut self.r2, &mut self.r2_alt] {
             r.resize(n, 0.0);
-            r.truncate(n);
         }
         self.inl.len = 0;
         self.inl_alt.len = 0;
