@@ -7,11 +7,12 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    assess, cost_of, lm_forward, normal_matrix, refit, run, spectrum, Isa, LoScratch, LoopConfig,
-    MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer, RobustMethod, RobustOptions,
-    RobustReport, Sampler, Scorer, SoaData, UniformSampler, POLISH_MAX_ROUNDS,
+    assess, cost_of, lm_forward, load, normal_matrix, refit, run, scramble, spectrum, Isa,
+    LoScratch, LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer,
+    RobustMethod, RobustOptions, RobustReport, Sampler, Scorer, SoaData, UniformSampler,
+    POLISH_MAX_ROUNDS,
 };
-use crate::types::{check_per_point, validate_correspondences, Point2};
+use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 
 /// Minimum consensus: a model needs `min(N, max(MIN_CONSENSUS, 4 + k))` inliers, where `k` is
 /// the support chance alone would give it (see `chance_inliers`).
@@ -44,17 +45,39 @@ pub fn estimate_homography(
     opts: &RobustOptions<'_>,
 ) -> Result<RobustReport> {
     opts.validate()?;
-    validate_correspondences(src, dst, 4)?;
-    let n = src.len();
+    check_lengths(src, dst, 4)?;
     if let Some(q) = opts.quality {
-        check_per_point(q, n, "quality", false)?;
+        check_per_point(q, src.len(), "quality", false)?;
     }
-    // One pass pair per side: Hartley normalisation and the scatter's flatness. Exactly
-    // collinear input (every point within ~1e-9 of the spread from one line) fails here, before
-    // the loop draws samples that can never pass the checks.
-    let side = |pts: &[Point2], name: &str| -> Result<Similarity> {
-        let (t, flat) = Similarity::hartley_with_flatness(pts)
-            .ok_or_else(|| Error::degenerate(format!("all {name} points coincide")))?;
+    // Buffers are reused across calls on the same thread: fresh N-sized allocations on every
+    // call cost page faults once glibc has returned the heap top to the OS (FLOOR.md).
+    WORKSPACE.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut ws) => solve(src, dst, opts, &mut ws),
+        Err(_) => solve(src, dst, opts, &mut Workspace::default()),
+    })
+}
+
+/// The loop's data (`d` ← scrambled, normalised rows) and the two similarities, or the input
+/// error: a non-finite coordinate (by index), a side whose points all coincide, or exactly
+/// collinear points (every point within ~1e-9 of the spread from one line — rejected here,
+/// before the loop draws samples that can never pass the checks).
+fn prepare(
+    src: &[Point2],
+    dst: &[Point2],
+    order: &[usize],
+    d: &mut SoaData,
+) -> Result<(Similarity, Similarity)> {
+    let Some(sides) = load(Isa::detect(), src, dst, order, d) else {
+        check_finite_points(src, "src")?;
+        check_finite_points(dst, "dst")?;
+        return Err(Error::degenerate(
+            "the coordinates are too large: their sums overflow f64",
+        ));
+    };
+    let n = src.len();
+    let check = |side: Option<(Similarity, f64)>, name: &str| -> Result<Similarity> {
+        let (t, flat) =
+            side.ok_or_else(|| Error::degenerate(format!("all {name} points coincide")))?;
         if flat <= COLLINEAR_FLATNESS {
             return Err(Error::degenerate(format!(
                 "all {n} {name} points are collinear"
@@ -62,15 +85,8 @@ pub fn estimate_homography(
         }
         Ok(t)
     };
-    let ts = side(src, "source")?;
-    let td = side(dst, "destination")?;
-
-    // Buffers are reused across calls on the same thread: fresh N-sized allocations on every
-    // call cost page faults once glibc has returned the heap top to the OS (FLOOR.md).
-    WORKSPACE.with(|cell| match cell.try_borrow_mut() {
-        Ok(mut ws) => solve(src, dst, opts, &ts, &td, &mut ws),
-        Err(_) => solve(src, dst, opts, &ts, &td, &mut Workspace::default()),
-    })
+    let [s, t] = sides;
+    Ok((check(s, "source")?, check(t, "destination")?))
 }
 
 /// Per-thread buffers of [`estimate_homography`].
@@ -80,31 +96,6 @@ struct Workspace {
     order: Vec<usize>,
     ranked: Vec<usize>,
     scratch: LoScratch,
-}
-
-/// `order` ← a permutation of `0..n` that scatters every run of consecutive inputs evenly
-/// over the rows: row k holds input `k·a mod n` for a stride `a ≈ 0.618·n` coprime to `n`
-/// (a Weyl sequence: no input block stays together, and no random numbers are spent).
-fn scramble(n: usize, order: &mut Vec<usize>) {
-    fn gcd(mut a: usize, mut b: usize) -> usize {
-        while b != 0 {
-            (a, b) = (b, a % b);
-        }
-        a
-    }
-    let mut a = ((n as f64 * 0.618_033_988_749_895) as usize).max(1);
-    while gcd(a, n) != 1 {
-        a += 1;
-    }
-    order.clear();
-    let mut j = 0usize;
-    for _ in 0..n {
-        order.push(j);
-        j += a;
-        if j >= n {
-            j -= n;
-        }
-    }
 }
 
 /// A sampler over ranks, mapped to rows.
@@ -131,8 +122,6 @@ fn solve(
     src: &[Point2],
     dst: &[Point2],
     opts: &RobustOptions<'_>,
-    ts: &Similarity,
-    td: &Similarity,
     ws: &mut Workspace,
 ) -> Result<RobustReport> {
     let n = src.len();
@@ -143,10 +132,9 @@ fn solve(
         scratch,
     } = ws;
     // The rows are the input in a fixed scrambled order (`order[k]` is the input index of row
-    // k): SPRT and the early bail read the rows front to back and assume they come in no
-    // particular order, but matches often arrive grouped (outliers first, sorted by image
-    // position, by track…), and a block of outliers at the front would reject every model.
+    // k; see `scramble`).
     scramble(n, order);
+    let (ts, td) = &prepare(src, dst, order, d)?;
     if let Some(q) = opts.quality {
         // PROSAC draws by rank (best first): `ranked[r]` is the row of the match of rank r.
         let mut row_of = vec![0usize; n];
@@ -160,21 +148,6 @@ fn solve(
             *r = row_of[*r];
         }
     }
-    for v in [&mut d.x, &mut d.y, &mut d.u, &mut d.v] {
-        v.clear();
-    }
-    let fill = |out: &mut Vec<f64>, pts: &[Point2], t: &Similarity, y: bool| {
-        let (c, k) = (if y { t.centre.y } else { t.centre.x }, t.scale);
-        out.extend(
-            order
-                .iter()
-                .map(|&i| k * (if y { pts[i].y } else { pts[i].x } - c)),
-        );
-    };
-    fill(&mut d.x, src, ts, false);
-    fill(&mut d.y, src, ts, true);
-    fill(&mut d.u, dst, td, false);
-    fill(&mut d.v, dst, td, true);
     scratch.resize(n);
     let t_n = opts.threshold * td.scale;
     let t2 = t_n * t_n;

@@ -55,54 +55,18 @@ impl Similarity {
         })
     }
 
-    /// Hartley normalisation plus the flatness `λmin / λmax` of the set's 2×2 scatter (0 for
-    /// exactly collinear points), in two vectorisable passes (unweighted). `None` as
-    /// [`Similarity::hartley`].
-    pub(crate) fn hartley_with_flatness(pts: &[Point2]) -> Option<(Similarity, f64)> {
-        const L: usize = 4;
-        let n = pts.len();
-        if n == 0 {
-            return None;
-        }
-        let (mut sx, mut sy) = ([0.0f64; L], [0.0f64; L]);
-        let chunks = pts.chunks_exact(L);
-        let tail = chunks.remainder();
-        for ch in chunks {
-            for l in 0..L {
-                sx[l] += ch[l].x;
-                sy[l] += ch[l].y;
-            }
-        }
-        let (mut cx, mut cy) = (sx.iter().sum::<f64>(), sy.iter().sum::<f64>());
-        for p in tail {
-            cx += p.x;
-            cy += p.y;
-        }
-        let (cx, cy) = (cx / n as f64, cy / n as f64);
-        let (mut xx, mut xy, mut yy, mut md) = ([0.0f64; L], [0.0f64; L], [0.0f64; L], [0.0f64; L]);
-        let chunks = pts.chunks_exact(L);
-        for ch in chunks {
-            for l in 0..L {
-                let (dx, dy) = (ch[l].x - cx, ch[l].y - cy);
-                xx[l] += dx * dx;
-                xy[l] += dx * dy;
-                yy[l] += dy * dy;
-                md[l] += (dx * dx + dy * dy).sqrt();
-            }
-        }
-        let (mut sxx, mut sxy, mut syy, mut smd) = (
-            xx.iter().sum::<f64>(),
-            xy.iter().sum::<f64>(),
-            yy.iter().sum::<f64>(),
-            md.iter().sum::<f64>(),
-        );
-        for p in tail {
-            let (dx, dy) = (p.x - cx, p.y - cy);
-            sxx += dx * dx;
-            sxy += dx * dy;
-            syy += dy * dy;
-            smd += (dx * dx + dy * dy).sqrt();
-        }
+    /// The Hartley similarity of `n` points plus the flatness `λmin / λmax` of their 2×2
+    /// scatter (0 for exactly collinear points), from their centroid `c`, centred second
+    /// moments `[Σdx², Σdx·dy, Σdy²]` and summed distances from `c` (`smd`) — the robust
+    /// estimator accumulates those while it copies the data. `None` as [`Similarity::hartley`].
+    pub(crate) fn from_moments(
+        n: usize,
+        c: [f64; 2],
+        m: [f64; 3],
+        smd: f64,
+    ) -> Option<(Similarity, f64)> {
+        let (cx, cy) = (c[0], c[1]);
+        let [sxx, sxy, syy] = m;
         let mean_dist = smd / n as f64;
         let span = cx.abs().max(cy.abs()).max(1.0);
         if !(mean_dist > 1e-12 * span) || !mean_dist.is_finite() {

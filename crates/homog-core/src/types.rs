@@ -14,6 +14,13 @@ pub type Point2 = nalgebra::Point2<f64>;
 /// assert!(matches!(validate_correspondences(&a[..3], &a[..3], 4), Err(Error::TooFewPoints { .. })));
 /// ```
 pub fn validate_correspondences(src: &[Point2], dst: &[Point2], needed: usize) -> Result<()> {
+    check_lengths(src, dst, needed)?;
+    check_finite_points(src, "src")?;
+    check_finite_points(dst, "dst")
+}
+
+/// The length checks of [`validate_correspondences`] alone (equal lengths, at least `needed`).
+pub(crate) fn check_lengths(src: &[Point2], dst: &[Point2], needed: usize) -> Result<()> {
     if src.len() != dst.len() {
         return Err(Error::LengthMismatch {
             what: "dst",
@@ -27,8 +34,7 @@ pub fn validate_correspondences(src: &[Point2], dst: &[Point2], needed: usize) -
             got: src.len(),
         });
     }
-    check_finite_points(src, "src")?;
-    check_finite_points(dst, "dst")
+    Ok(())
 }
 
 /// Check that every point is finite; the error names the first bad index.

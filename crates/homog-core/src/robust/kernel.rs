@@ -268,6 +268,7 @@ macro_rules! isa_dispatch {
         }
     };
 }
+pub(crate) use isa_dispatch;
 
 isa_dispatch! {
     /// Score one hypothesis (row-major H in the data's frame), writing its squared residuals

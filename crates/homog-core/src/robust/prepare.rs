@@ -1,0 +1,211 @@
+//! The loop's copy of the data: the correspondences in a fixed scrambled row order, as
+//! structure of arrays, each side Hartley-normalised — built in one gathering pass and three
+//! unit-stride (vectorised) passes per side, which also check finiteness and measure the
+//! scatter's flatness, so the input is read once instead of once per check.
+
+use super::kernel::{isa_dispatch, Isa, SoaData};
+use crate::normalize::Similarity;
+use crate::types::Point2;
+
+/// One side's Hartley similarity and scatter flatness (`λmin / λmax`), or `None` when all its
+/// points coincide.
+pub(crate) type Side = Option<(Similarity, f64)>;
+
+/// `order` ← a permutation of `0..n` that scatters every run of consecutive inputs evenly
+/// over the rows: row k holds input `k·a mod n` for a stride `a ≈ 0.618·n` coprime to `n`
+/// (a Weyl sequence: no input block stays together, and no random numbers are spent).
+///
+/// SPRT and the early bail read the rows front to back and assume they come in no particular
+/// order, but matches often arrive grouped (outliers first, sorted by image position, by
+/// track…), and a block of outliers at the front would reject every model.
+pub(crate) fn scramble(n: usize, order: &mut Vec<usize>) {
+    fn gcd(mut a: usize, mut b: usize) -> usize {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    }
+    let mut a = ((n as f64 * 0.618_033_988_749_895) as usize).max(1);
+    while gcd(a, n) != 1 {
+        a += 1;
+    }
+    order.clear();
+    let mut j = 0usize;
+    for _ in 0..n {
+        order.push(j);
+        j += a;
+        if j >= n {
+            j -= n;
+        }
+    }
+}
+
+/// Fill `d` with row k = input `order[k]`, each side moved to its centroid and scaled to a
+/// mean distance of √2 (exactly `scale·(p − centre)`, as [`Similarity::apply`]). `None` when a
+/// coordinate — or a sum of them — is not finite (the caller then finds and reports it);
+/// otherwise the source's and the destination's [`Side`].
+pub(crate) fn load(
+    isa: Isa,
+    src: &[Point2],
+    dst: &[Point2],
+    order: &[usize],
+    d: &mut SoaData,
+) -> Option<[Side; 2]> {
+    let n = order.len();
+    for c in [&mut d.x, &mut d.y, &mut d.u, &mut d.v] {
+        c.resize(n, 0.0);
+    }
+    let (x, y, u, v) = (&mut d.x[..n], &mut d.y[..n], &mut d.u[..n], &mut d.v[..n]);
+    // one gathering pass for all four columns (the scattered reads are the slow part)
+    for (k, &i) in order.iter().enumerate() {
+        let (p, q) = (src[i], dst[i]);
+        x[k] = p.x;
+        y[k] = p.y;
+        u[k] = q.x;
+        v[k] = q.y;
+    }
+    Some([
+        normalise_side(isa, &mut d.x, &mut d.y)?,
+        normalise_side(isa, &mut d.u, &mut d.v)?,
+    ])
+}
+
+isa_dispatch! {
+    /// Hartley-normalise one side in place; `None` when a sum is not finite.
+    fn normalise_side(x: &mut [f64], y: &mut [f64]) -> Option<Side> => normalise_side_impl;
+}
+
+/// Lanes of the vectorised passes.
+const L: usize = 4;
+
+#[inline(always)]
+fn normalise_side_impl<const FMA: bool>(x: &mut [f64], y: &mut [f64]) -> Option<Side> {
+    let n = x.len();
+    let y = &mut y[..n];
+    let (sx, sy) = (lane_sum(x), lane_sum(y));
+    if !(sx.is_finite() && sy.is_finite()) {
+        return None;
+    }
+    let c = [sx / n as f64, sy / n as f64];
+    // centre in place, with the scatter and the distances from the centroid (no closure:
+    // closures do not inherit the caller's target features)
+    let (mut xx, mut xy, mut yy, mut md) = ([0.0f64; L], [0.0f64; L], [0.0f64; L], [0.0f64; L]);
+    let split = n - n % L;
+    for (xc, yc) in x[..split]
+        .chunks_exact_mut(L)
+        .zip(y[..split].chunks_exact_mut(L))
+    {
+        for l in 0..L {
+            let (dx, dy) = (xc[l] - c[0], yc[l] - c[1]);
+            xc[l] = dx;
+            yc[l] = dy;
+            xx[l] += dx * dx;
+            xy[l] += dx * dy;
+            yy[l] += dy * dy;
+            md[l] += (dx * dx + dy * dy).sqrt();
+        }
+    }
+    for (a, b) in x[split..].iter_mut().zip(y[split..].iter_mut()) {
+        let (dx, dy) = (*a - c[0], *b - c[1]);
+        *a = dx;
+        *b = dy;
+        xx[0] += dx * dx;
+        xy[0] += dx * dy;
+        yy[0] += dy * dy;
+        md[0] += (dx * dx + dy * dy).sqrt();
+    }
+    let m = [xx, xy, yy].map(|a| a.iter().sum::<f64>());
+    let smd = md.iter().sum::<f64>();
+    if !(m.iter().all(|v| v.is_finite()) && smd.is_finite()) {
+        return None;
+    }
+    let side = Similarity::from_moments(n, c, m, smd);
+    if let Some((t, _)) = side {
+        for a in x.iter_mut().chain(y.iter_mut()) {
+            *a *= t.scale;
+        }
+    }
+    Some(side)
+}
+
+/// Sum in `L` independent lanes (vectorised).
+#[inline(always)]
+fn lane_sum(a: &[f64]) -> f64 {
+    let mut s = [0.0f64; L];
+    let chunks = a.chunks_exact(L);
+    let tail: f64 = chunks.remainder().iter().sum();
+    for ch in chunks {
+        for l in 0..L {
+            s[l] += ch[l];
+        }
+    }
+    s.iter().sum::<f64>() + tail
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pts(n: usize, f: impl Fn(usize) -> (f64, f64)) -> Vec<Point2> {
+        (0..n)
+            .map(|i| {
+                let (a, b) = f(i);
+                Point2::new(a, b)
+            })
+            .collect()
+    }
+
+    /// λmin / λmax of the scatter, by the eigen-decomposition.
+    fn flatness(p: &[Point2]) -> f64 {
+        let c = p
+            .iter()
+            .fold(nalgebra::Vector2::zeros(), |a, q| a + q.coords)
+            / p.len() as f64;
+        let m = p.iter().fold(nalgebra::Matrix2::zeros(), |a, q| {
+            a + (q.coords - c) * (q.coords - c).transpose()
+        });
+        let e = nalgebra::SymmetricEigen::new(m).eigenvalues;
+        e.min().max(0.0) / e.max()
+    }
+
+    #[test]
+    fn load_matches_the_two_pass_normalisation_on_both_paths() {
+        for n in [4usize, 5, 7, 200, 1001] {
+            let src = pts(n, |i| ((i * 37 % 641) as f64, (i * 91 % 479) as f64 + 0.25));
+            let dst = pts(n, |i| (3.0 * i as f64 - 7.0, (i * i % 97) as f64));
+            let mut order = Vec::new();
+            scramble(n, &mut order);
+            for isa in [Isa::Baseline, Isa::detect()] {
+                let mut d = SoaData::default();
+                let [s, t] = load(isa, &src, &dst, &order, &mut d).unwrap();
+                let (s, t) = (s.unwrap(), t.unwrap());
+                let (s0, f0) = (Similarity::hartley(&src, None).unwrap(), flatness(&src));
+                let (t0, g0) = (Similarity::hartley(&dst, None).unwrap(), flatness(&dst));
+                assert!((s.0.centre - s0.centre).norm() < 1e-9);
+                assert!((s.0.scale / s0.scale - 1.0).abs() < 1e-12);
+                assert!((t.0.scale / t0.scale - 1.0).abs() < 1e-12);
+                assert!((s.1 - f0).abs() < 1e-12 && (t.1 - g0).abs() < 1e-12);
+                for (k, &i) in order.iter().enumerate() {
+                    let (p, q) = (s.0.apply(src[i]), t.0.apply(dst[i]));
+                    assert_eq!((d.x[k], d.y[k], d.u[k], d.v[k]), (p.x, p.y, q.x, q.y));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn load_reports_non_finite_and_coincident_sides() {
+        let mut order = Vec::new();
+        scramble(6, &mut order);
+        let good = pts(6, |i| (i as f64, (i * i) as f64));
+        let mut bad = good.clone();
+        bad[3].y = f64::NAN;
+        let mut d = SoaData::default();
+        assert!(load(Isa::detect(), &good, &bad, &order, &mut d).is_none());
+        let huge = pts(6, |_| (1e308, 1e308));
+        assert!(load(Isa::detect(), &huge, &good, &order, &mut d).is_none());
+        let same = pts(6, |_| (5.0, 5.0));
+        let [s, t] = load(Isa::detect(), &same, &good, &order, &mut d).unwrap();
+        assert!(s.is_none() && t.is_some());
+    }
+}
