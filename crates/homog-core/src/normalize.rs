@@ -55,39 +55,36 @@ impl Similarity {
         })
     }
 
-    /// The Hartley similarity of `n` points plus the flatness `λmin / λmax` of their 2×2
-    /// scatter (0 for exactly collinear points), from their centroid `c`, centred second
-    /// moments `[Σdx², Σdx·dy, Σdy²]` and summed distances from `c` (`smd`) — the robust
-    /// estimator accumulates those while it copies the data. `None` as [`Similarity::hartley`].
-    pub(crate) fn from_moments(
+    /// The similarity that moves `n` points' centroid `c` to the origin and scales their
+    /// **RMS** distance from it to √2 — the variant of Hartley's normalisation that needs no
+    /// square root per point — plus the flatness `λmin / λmax` of their 2×2 scatter (0 for
+    /// exactly collinear points), from the centred second moments `[Σdx², Σdx·dy, Σdy²]`,
+    /// which the robust estimator accumulates while it copies the data. `None` when the points
+    /// coincide (RMS distance ≤ 1e-12 of the centroid's magnitude) or a moment is not finite.
+    pub(crate) fn rms_with_flatness(
         n: usize,
         c: [f64; 2],
         m: [f64; 3],
-        smd: f64,
     ) -> Option<(Similarity, f64)> {
         let (cx, cy) = (c[0], c[1]);
         let [sxx, sxy, syy] = m;
-        let mean_dist = smd / n as f64;
+        let tr = sxx + syy;
+        let rms = (tr / n as f64).sqrt();
         let span = cx.abs().max(cy.abs()).max(1.0);
-        if !(mean_dist > 1e-12 * span) || !mean_dist.is_finite() {
+        if !(rms > 1e-12 * span) || !rms.is_finite() || !sxy.is_finite() {
             return None;
         }
-        let tr = sxx + syy;
         let det = sxx * syy - sxy * sxy;
         let disc = (0.25 * tr * tr - det).max(0.0).sqrt();
         let (lmax, lmin) = (0.5 * tr + disc, (0.5 * tr - disc).max(0.0));
         // λmin from the determinant is more accurate when it is tiny
-        let lmin = if lmax > 0.0 {
-            lmin.min((det / lmax).max(0.0))
-        } else {
-            0.0
-        };
+        let lmin = lmin.min((det / lmax).max(0.0));
         Some((
             Similarity {
-                scale: std::f64::consts::SQRT_2 / mean_dist,
+                scale: std::f64::consts::SQRT_2 / rms,
                 centre: Point2::new(cx, cy),
             },
-            if lmax > 0.0 { lmin / lmax } else { 0.0 },
+            lmin / lmax,
         ))
     }
 

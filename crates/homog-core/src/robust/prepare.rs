@@ -1,7 +1,8 @@
 //! The loop's copy of the data: the correspondences in a fixed scrambled row order, as
-//! structure of arrays, each side Hartley-normalised — built in one gathering pass and three
-//! unit-stride (vectorised) passes per side, which also check finiteness and measure the
-//! scatter's flatness, so the input is read once instead of once per check.
+//! structure of arrays, each side normalised (centroid at the origin, RMS distance √2:
+//! Hartley's normalisation without a square root per point) — built in one gathering pass and
+//! three unit-stride (vectorised) passes per side, which also check finiteness and measure
+//! the scatter's flatness, so the input is read once instead of once per check.
 
 use super::kernel::{isa_dispatch, Isa, SoaData};
 use crate::normalize::Similarity;
@@ -18,7 +19,10 @@ pub(crate) type Side = Option<(Similarity, f64)>;
 /// SPRT and the early bail read the rows front to back and assume they come in no particular
 /// order, but matches often arrive grouped (outliers first, sorted by image position, by
 /// track…), and a block of outliers at the front would reject every model.
-pub(crate) fn scramble(n: usize, order: &mut Vec<usize>) {
+///
+/// Returns the row step between consecutive inputs (`a⁻¹ mod n`: input i is at row
+/// `i·a⁻¹ mod n`), with which [`load`] reads the input front to back.
+pub(crate) fn scramble(n: usize, order: &mut Vec<usize>) -> usize {
     fn gcd(mut a: usize, mut b: usize) -> usize {
         while b != 0 {
             (a, b) = (b, a % b);
@@ -38,31 +42,52 @@ pub(crate) fn scramble(n: usize, order: &mut Vec<usize>) {
             j -= n;
         }
     }
+    inverse_mod(a, n)
 }
 
-/// Fill `d` with row k = input `order[k]`, each side moved to its centroid and scaled to a
-/// mean distance of √2 (exactly `scale·(p − centre)`, as [`Similarity::apply`]). `None` when a
+/// `a⁻¹ mod n` for `a` coprime to `n` (extended Euclid); 0 when `n ≤ 1`.
+fn inverse_mod(a: usize, n: usize) -> usize {
+    if n <= 1 {
+        return 0;
+    }
+    let (mut r0, mut r1) = (n as i128, a as i128);
+    let (mut t0, mut t1) = (0i128, 1i128);
+    while r1 != 0 {
+        let q = r0 / r1;
+        (r0, r1) = (r1, r0 - q * r1);
+        (t0, t1) = (t1, t0 - q * t1);
+    }
+    t0.rem_euclid(n as i128) as usize
+}
+
+/// Fill `d` with row k = input `order[k]` (`row_step` from [`scramble`]), each side moved to its centroid and scaled to an
+/// RMS distance of √2 (exactly `scale·(p − centre)`, as [`Similarity::apply`]). `None` when a
 /// coordinate — or a sum of them — is not finite (the caller then finds and reports it);
 /// otherwise the source's and the destination's [`Side`].
 pub(crate) fn load(
     isa: Isa,
     src: &[Point2],
     dst: &[Point2],
-    order: &[usize],
+    row_step: usize,
     d: &mut SoaData,
 ) -> Option<[Side; 2]> {
-    let n = order.len();
+    let n = src.len().min(dst.len());
     for c in [&mut d.x, &mut d.y, &mut d.u, &mut d.v] {
         c.resize(n, 0.0);
     }
     let (x, y, u, v) = (&mut d.x[..n], &mut d.y[..n], &mut d.u[..n], &mut d.v[..n]);
-    // one gathering pass for all four columns (the scattered reads are the slow part)
-    for (k, &i) in order.iter().enumerate() {
-        let (p, q) = (src[i], dst[i]);
+    // One pass for all four columns, reading the input front to back (so the hardware
+    // prefetches it when it is not in cache) and scattering the rows.
+    let mut k = 0usize;
+    for (p, q) in src.iter().zip(dst) {
         x[k] = p.x;
         y[k] = p.y;
         u[k] = q.x;
         v[k] = q.y;
+        k += row_step;
+        if k >= n {
+            k -= n;
+        }
     }
     Some([
         normalise_side(isa, &mut d.x, &mut d.y)?,
@@ -87,14 +112,46 @@ fn normalise_side_impl<const FMA: bool>(x: &mut [f64], y: &mut [f64]) -> Option<
         return None;
     }
     let c = [sx / n as f64, sy / n as f64];
-    // centre in place, with the scatter and the distances from the centroid (no closure:
-    // closures do not inherit the caller's target features)
-    let (mut xx, mut xy, mut yy, mut md) = ([0.0f64; L], [0.0f64; L], [0.0f64; L], [0.0f64; L]);
+    // centre in place, with the scatter
     let split = n - n % L;
-    for (xc, yc) in x[..split]
-        .chunks_exact_mut(L)
-        .zip(y[..split].chunks_exact_mut(L))
-    {
+    let mut m = centre_lanes::<FMA>(&mut x[..split], &mut y[..split], c);
+    for (a, b) in x[split..].iter_mut().zip(y[split..].iter_mut()) {
+        let (dx, dy) = (*a - c[0], *b - c[1]);
+        *a = dx;
+        *b = dy;
+        m[0] += dx * dx;
+        m[1] += dx * dy;
+        m[2] += dy * dy;
+    }
+    if !m.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let side = Similarity::rms_with_flatness(n, c, m);
+    if let Some((t, _)) = side {
+        // two loops: a chained iterator does not vectorise
+        for a in x.iter_mut() {
+            *a *= t.scale;
+        }
+        for a in y.iter_mut() {
+            *a *= t.scale;
+        }
+    }
+    Some(side)
+}
+
+/// The centring pass over a multiple of `L` entries: `x −= c[0]`, `y −= c[1]` in place and
+/// `[Σdx², Σdx·dy, Σdy²]` — hand-written AVX2 on that path (LLVM pairs x with y instead of
+/// vectorising across points here: 13 instructions per point against 2.5).
+#[inline(always)]
+#[allow(unsafe_code)]
+fn centre_lanes<const FMA: bool>(x: &mut [f64], y: &mut [f64], c: [f64; 2]) -> [f64; 3] {
+    #[cfg(target_arch = "x86_64")]
+    if FMA {
+        // SAFETY: the FMA instantiation only runs after AVX2 + FMA were detected.
+        return unsafe { super::simd::centre(x, y, c) };
+    }
+    let (mut xx, mut xy, mut yy) = ([0.0f64; L], [0.0f64; L], [0.0f64; L]);
+    for (xc, yc) in x.chunks_exact_mut(L).zip(y.chunks_exact_mut(L)) {
         for l in 0..L {
             let (dx, dy) = (xc[l] - c[0], yc[l] - c[1]);
             xc[l] = dx;
@@ -102,30 +159,9 @@ fn normalise_side_impl<const FMA: bool>(x: &mut [f64], y: &mut [f64]) -> Option<
             xx[l] += dx * dx;
             xy[l] += dx * dy;
             yy[l] += dy * dy;
-            md[l] += (dx * dx + dy * dy).sqrt();
         }
     }
-    for (a, b) in x[split..].iter_mut().zip(y[split..].iter_mut()) {
-        let (dx, dy) = (*a - c[0], *b - c[1]);
-        *a = dx;
-        *b = dy;
-        xx[0] += dx * dx;
-        xy[0] += dx * dy;
-        yy[0] += dy * dy;
-        md[0] += (dx * dx + dy * dy).sqrt();
-    }
-    let m = [xx, xy, yy].map(|a| a.iter().sum::<f64>());
-    let smd = md.iter().sum::<f64>();
-    if !(m.iter().all(|v| v.is_finite()) && smd.is_finite()) {
-        return None;
-    }
-    let side = Similarity::from_moments(n, c, m, smd);
-    if let Some((t, _)) = side {
-        for a in x.iter_mut().chain(y.iter_mut()) {
-            *a *= t.scale;
-        }
-    }
-    Some(side)
+    [xx, xy, yy].map(|a| a.iter().sum::<f64>())
 }
 
 /// Sum in `L` independent lanes (vectorised).
@@ -169,22 +205,30 @@ mod tests {
     }
 
     #[test]
-    fn load_matches_the_two_pass_normalisation_on_both_paths() {
+    fn load_centres_and_scales_both_sides_on_both_paths() {
         for n in [4usize, 5, 7, 200, 1001] {
             let src = pts(n, |i| ((i * 37 % 641) as f64, (i * 91 % 479) as f64 + 0.25));
             let dst = pts(n, |i| (3.0 * i as f64 - 7.0, (i * i % 97) as f64));
             let mut order = Vec::new();
-            scramble(n, &mut order);
+            let step = scramble(n, &mut order);
+            for (i, &k) in order.iter().enumerate() {
+                assert_eq!(k * step % n, i); // input k sits at row i
+            }
             for isa in [Isa::Baseline, Isa::detect()] {
                 let mut d = SoaData::default();
-                let [s, t] = load(isa, &src, &dst, &order, &mut d).unwrap();
+                let [s, t] = load(isa, &src, &dst, step, &mut d).unwrap();
                 let (s, t) = (s.unwrap(), t.unwrap());
-                let (s0, f0) = (Similarity::hartley(&src, None).unwrap(), flatness(&src));
-                let (t0, g0) = (Similarity::hartley(&dst, None).unwrap(), flatness(&dst));
-                assert!((s.0.centre - s0.centre).norm() < 1e-9);
-                assert!((s.0.scale / s0.scale - 1.0).abs() < 1e-12);
-                assert!((t.0.scale / t0.scale - 1.0).abs() < 1e-12);
-                assert!((s.1 - f0).abs() < 1e-12 && (t.1 - g0).abs() < 1e-12);
+                assert!((s.1 - flatness(&src)).abs() < 1e-12);
+                assert!((t.1 - flatness(&dst)).abs() < 1e-12);
+                for (sim, p) in [(s.0, &src), (t.0, &dst)] {
+                    // centroid at the origin, RMS distance √2
+                    let q: Vec<Point2> = p.iter().map(|&a| sim.apply(a)).collect();
+                    let c = q
+                        .iter()
+                        .fold(nalgebra::Vector2::zeros(), |a, b| a + b.coords);
+                    let ms = q.iter().map(|b| b.coords.norm_squared()).sum::<f64>() / n as f64;
+                    assert!(c.norm() < 1e-9 && (ms - 2.0).abs() < 1e-12);
+                }
                 for (k, &i) in order.iter().enumerate() {
                     let (p, q) = (s.0.apply(src[i]), t.0.apply(dst[i]));
                     assert_eq!((d.x[k], d.y[k], d.u[k], d.v[k]), (p.x, p.y, q.x, q.y));
@@ -196,16 +240,16 @@ mod tests {
     #[test]
     fn load_reports_non_finite_and_coincident_sides() {
         let mut order = Vec::new();
-        scramble(6, &mut order);
+        let step = scramble(6, &mut order);
         let good = pts(6, |i| (i as f64, (i * i) as f64));
         let mut bad = good.clone();
         bad[3].y = f64::NAN;
         let mut d = SoaData::default();
-        assert!(load(Isa::detect(), &good, &bad, &order, &mut d).is_none());
+        assert!(load(Isa::detect(), &good, &bad, step, &mut d).is_none());
         let huge = pts(6, |_| (1e308, 1e308));
-        assert!(load(Isa::detect(), &huge, &good, &order, &mut d).is_none());
+        assert!(load(Isa::detect(), &huge, &good, step, &mut d).is_none());
         let same = pts(6, |_| (5.0, 5.0));
-        let [s, t] = load(Isa::detect(), &same, &good, &order, &mut d).unwrap();
+        let [s, t] = load(Isa::detect(), &same, &good, step, &mut d).unwrap();
         assert!(s.is_none() && t.is_some());
     }
 }
