@@ -68,8 +68,9 @@ pub(crate) fn refit(isa: Isa, inl: &Inliers, warm: &[f64; 9]) -> Option<Refit> {
 /// The three eigenvalues of a normal matrix the degeneracy verdict reads — the smallest, the
 /// second smallest and the largest (σ9², σ8², σ1² of the design matrix), clamped at 0 — by
 /// inverse iteration from `warm` (an estimate of the smallest eigenvector: the model), inverse
-/// iteration on the matrix deflated by it, and power iteration: ≈ 4× cheaper than the full
-/// decomposition, to which it falls back when a Cholesky factorisation fails. The smallest is
+/// iteration on the matrix deflated by it (through its explicit inverse), and power
+/// iteration: 1.6 against 2.8 µs for nalgebra's full decomposition (N = 1000 inliers, this
+/// machine), to which it falls back when a Cholesky factorisation fails. The smallest is
 /// exact to rounding (the model is its eigenvector); the other two are Rayleigh quotients,
 /// within ~1 % of the true values even when their neighbours are as close as 80–90 % of them.
 pub(crate) fn spectrum(m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
@@ -87,24 +88,46 @@ pub(crate) fn spectrum(m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
     let tr = m.trace().max(f64::MIN_POSITIVE);
     // h's eigenvalue moves above every other: the smallest of the rest becomes the smallest
     let deflated = m + h * h.transpose() * tr;
-    let start: [f64; 9] = std::array::from_fn(|i| 1.0 + 0.1 * i as f64);
-    let Some(h8) = inverse_iteration_steps(&deflated, &start, 12) else {
+    let shift = 1e-13 * deflated.trace().max(f64::MIN_POSITIVE);
+    let Some(inv) = cholesky9(&deflated, shift).map(|c| c.inverse()) else {
         return full();
     };
-    let mut x = Vec9::from_element(1.0);
-    for _ in 0..20 {
-        x = m * x;
-        let nrm = x.norm();
-        if !(nrm > 0.0 && nrm.is_finite()) {
-            return full();
-        }
-        x /= nrm;
-    }
+    // inverse iteration through the explicit inverse: a dense product per step (independent
+    // dot products) instead of two substitution chains
+    let start: [f64; 9] = std::array::from_fn(|i| 1.0 + 0.1 * i as f64);
+    let Some(h8) = power_iteration(&inv, start, 12) else {
+        return full();
+    };
+    let rows: [[f64; 9]; 9] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
+    let Some(x) = power_iteration(&rows, [1.0; 9], 20) else {
+        return full();
+    };
     [
         rayleigh(&h).max(0.0),
         rayleigh(&Vec9::from_column_slice(&h8)).max(0.0),
-        rayleigh(&x).max(0.0),
+        rayleigh(&Vec9::from_column_slice(&x)).max(0.0),
     ]
+}
+
+/// `steps` normalised products `x ← A·x` (A symmetric, as rows); `None` if `x` vanishes or
+/// overflows.
+fn power_iteration(a: &[[f64; 9]; 9], mut x: [f64; 9], steps: usize) -> Option<[f64; 9]> {
+    for _ in 0..steps {
+        let y: [f64; 9] = std::array::from_fn(|r| {
+            let mut acc = [0.0f64; 3];
+            for c in 0..9 {
+                acc[c % 3] += a[r][c] * x[c];
+            }
+            (acc[0] + acc[1]) + acc[2]
+        });
+        let nrm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(nrm > 0.0 && nrm.is_finite()) {
+            return None;
+        }
+        let inv = 1.0 / nrm;
+        x = y.map(|v| v * inv);
+    }
+    Some(x)
 }
 
 /// 9-vector.
@@ -136,8 +159,9 @@ fn inverse_iteration_steps(m: &Matrix9, warm: &[f64; 9], steps: usize) -> Option
         if !(nrm > 0.0 && nrm.is_finite()) {
             return false;
         }
+        let inv = 1.0 / nrm;
         for v in x.iter_mut() {
-            *v /= nrm;
+            *v *= inv;
         }
         true
     };
@@ -154,9 +178,12 @@ fn inverse_iteration_steps(m: &Matrix9, warm: &[f64; 9], steps: usize) -> Option
 }
 
 /// Lower Cholesky factor of `m + shift·I` (fixed size, fully unrollable: ≈ 3× faster than the
-/// generic factorisation on this size); `None` if not positive definite.
-fn cholesky9(m: &Matrix9, shift: f64) -> Option<[[f64; 9]; 9]> {
+/// generic factorisation on this size), with the reciprocals of its diagonal (the solves
+/// multiply by them: a division's latency on each step of the substitution chains would
+/// dominate them); `None` if not positive definite.
+fn cholesky9(m: &Matrix9, shift: f64) -> Option<Cholesky9> {
     let mut l = [[0.0f64; 9]; 9];
+    let mut inv = [0.0f64; 9];
     for j in 0..9 {
         let mut d = m[(j, j)] + shift;
         for k in 0..j {
@@ -166,27 +193,68 @@ fn cholesky9(m: &Matrix9, shift: f64) -> Option<[[f64; 9]; 9]> {
             return None;
         }
         let dj = d.sqrt();
+        let rj = 1.0 / dj;
         l[j][j] = dj;
+        inv[j] = rj;
         for i in j + 1..9 {
             let mut v = m[(i, j)];
             for k in 0..j {
                 v -= l[i][k] * l[j][k];
             }
-            l[i][j] = v / dj;
+            l[i][j] = v * rj;
         }
     }
-    Some(l)
+    Some(Cholesky9 { l, inv })
+}
+
+/// A lower Cholesky factor and the reciprocals of its diagonal.
+struct Cholesky9 {
+    l: [[f64; 9]; 9],
+    inv: [f64; 9],
+}
+
+impl Cholesky9 {
+    /// The inverse of the factored matrix, `L⁻ᵀ L⁻¹` (symmetric, as rows).
+    fn inverse(&self) -> [[f64; 9]; 9] {
+        let (l, inv) = (&self.l, &self.inv);
+        // row i of W = L⁻¹ (lower triangular), by forward substitution on the identity
+        let mut w = [[0.0f64; 9]; 9];
+        for i in 0..9 {
+            w[i][i] = inv[i];
+            for j in 0..i {
+                let mut v = 0.0;
+                for k in j..i {
+                    v -= l[i][k] * w[k][j];
+                }
+                w[i][j] = v * inv[i];
+            }
+        }
+        // (WᵀW)[r][c] = Σ_{k ≥ max(r, c)} w[k][r]·w[k][c]
+        let mut out = [[0.0f64; 9]; 9];
+        for r in 0..9 {
+            for c in r..9 {
+                let mut v = 0.0;
+                for row in w.iter().skip(c) {
+                    v += row[r] * row[c];
+                }
+                out[r][c] = v;
+                out[c][r] = v;
+            }
+        }
+        out
+    }
 }
 
 /// Solve `L Lᵀ x = b`.
-fn cholesky9_solve(l: &[[f64; 9]; 9], b: &[f64; 9]) -> [f64; 9] {
+fn cholesky9_solve(c: &Cholesky9, b: &[f64; 9]) -> [f64; 9] {
+    let (l, inv) = (&c.l, &c.inv);
     let mut y = [0.0f64; 9];
     for i in 0..9 {
         let mut v = b[i];
         for k in 0..i {
             v -= l[i][k] * y[k];
         }
-        y[i] = v / l[i][i];
+        y[i] = v * inv[i];
     }
     let mut x = [0.0f64; 9];
     for i in (0..9).rev() {
@@ -194,7 +262,7 @@ fn cholesky9_solve(l: &[[f64; 9]; 9], b: &[f64; 9]) -> [f64; 9] {
         for k in i + 1..9 {
             v -= l[k][i] * x[k];
         }
-        x[i] = v / l[i][i];
+        x[i] = v * inv[i];
     }
     x
 }
