@@ -19,8 +19,10 @@ use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 pub const MIN_CONSENSUS: usize = 5;
 /// Scatter flatness `λmin/λmax` at or below which the input counts as exactly collinear.
 const COLLINEAR_FLATNESS: f64 = 1e-18;
-/// LM iterations of the final polish.
-const POLISH_LM_ITERATIONS: usize = 2;
+/// LM iterations of the final polish: it starts from the converged DLT refit, and a second
+/// step changed no homogr pair by more than 0.01 px nor the synthetic e_gt (measured
+/// 2026-12-13), while costing a pass over the inliers.
+const POLISH_LM_ITERATIONS: usize = 1;
 
 /// Robustly estimate `H` with `x_dst ~ H · x_src` from correspondences with outliers.
 ///
