@@ -75,7 +75,10 @@ pub enum Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
-    /// Shorthand for a [`Error::Degenerate`] with the given reason.
+    /// Shorthand for a [`Error::Degenerate`] with the given reason (cold: kept out of the hot
+    /// code it is called from).
+    #[cold]
+    #[inline(never)]
     pub(crate) fn degenerate(reason: impl Into<String>) -> Self {
         Error::Degenerate {
             reason: reason.into(),

@@ -74,12 +74,7 @@ pub(crate) fn refit(isa: Isa, inl: &Inliers, warm: &[f64; 9]) -> Option<Refit> {
 /// exact to rounding (the model is its eigenvector); the other two are Rayleigh quotients,
 /// within ~1 % of the true values even when their neighbours are as close as 80–90 % of them.
 pub(crate) fn spectrum(m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
-    let full = || {
-        let eig = SymmetricEigen::new(*m);
-        let mut e: [f64; 9] = std::array::from_fn(|i| eig.eigenvalues[i].max(0.0));
-        e.sort_by(f64::total_cmp);
-        [e[0], e[1], e[8]]
-    };
+    let full = || full_spectrum(m);
     let rayleigh = |x: &Vec9| (x.transpose() * m * x)[(0, 0)] / x.norm_squared();
     let Some(h) = inverse_iteration(m, warm) else {
         return full();
@@ -109,6 +104,16 @@ pub(crate) fn spectrum(m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
     ]
 }
 
+/// [`spectrum`] by the full decomposition (the fallback: cold, out of line).
+#[cold]
+#[inline(never)]
+fn full_spectrum(m: &Matrix9) -> [f64; 3] {
+    let eig = SymmetricEigen::new(*m);
+    let mut e: [f64; 9] = std::array::from_fn(|i| eig.eigenvalues[i].max(0.0));
+    e.sort_by(f64::total_cmp);
+    [e[0], e[1], e[8]]
+}
+
 /// `steps` normalised products `x ← A·x` (A symmetric, as rows); `None` if `x` vanishes or
 /// overflows.
 fn power_iteration(a: &[[f64; 9]; 9], mut x: [f64; 9], steps: usize) -> Option<[f64; 9]> {
@@ -133,6 +138,8 @@ fn power_iteration(a: &[[f64; 9]; 9], mut x: [f64; 9], steps: usize) -> Option<[
 /// 9-vector.
 type Vec9 = nalgebra::SVector<f64, 9>;
 
+#[cold]
+#[inline(never)]
 fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
     let eig = SymmetricEigen::new(*m);
     let k = (0..9).min_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]))?;
