@@ -66,10 +66,10 @@ pub fn estimate_homography(
 fn prepare(
     src: &[Point2],
     dst: &[Point2],
-    row_step: usize,
+    order: &[usize],
     d: &mut SoaData,
 ) -> Result<(Similarity, Similarity)> {
-    let Some(sides) = load(Isa::detect(), src, dst, row_step, d) else {
+    let Some(sides) = load(Isa::detect(), src, dst, order, d) else {
         check_finite_points(src, "src")?;
         check_finite_points(dst, "dst")?;
         return Err(Error::degenerate(
@@ -135,8 +135,8 @@ fn solve(
     } = ws;
     // The rows are the input in a fixed scrambled order (`order[k]` is the input index of row
     // k; see `scramble`).
-    let step = scramble(n, order);
-    let (ts, td) = &prepare(src, dst, step, d)?;
+    scramble(n, order);
+    let (ts, td) = &prepare(src, dst, order, d)?;
     if let Some(q) = opts.quality {
         // PROSAC draws by rank (best first): `ranked[r]` is the row of the match of rank r.
         let mut row_of = vec![0usize; n];

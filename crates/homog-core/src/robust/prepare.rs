@@ -19,10 +19,7 @@ pub(crate) type Side = Option<(Similarity, f64)>;
 /// SPRT and the early bail read the rows front to back and assume they come in no particular
 /// order, but matches often arrive grouped (outliers first, sorted by image position, by
 /// track…), and a block of outliers at the front would reject every model.
-///
-/// Returns the row step between consecutive inputs (`a⁻¹ mod n`: input i is at row
-/// `i·a⁻¹ mod n`), with which [`load`] reads the input front to back.
-pub(crate) fn scramble(n: usize, order: &mut Vec<usize>) -> usize {
+pub(crate) fn scramble(n: usize, order: &mut Vec<usize>) {
     fn gcd(mut a: usize, mut b: usize) -> usize {
         while b != 0 {
             (a, b) = (b, a % b);
@@ -33,34 +30,18 @@ pub(crate) fn scramble(n: usize, order: &mut Vec<usize>) -> usize {
     while gcd(a, n) != 1 {
         a += 1;
     }
-    order.clear();
+    order.resize(n, 0);
     let mut j = 0usize;
-    for _ in 0..n {
-        order.push(j);
+    for o in order.iter_mut() {
+        *o = j;
         j += a;
         if j >= n {
             j -= n;
         }
     }
-    inverse_mod(a, n)
 }
 
-/// `a⁻¹ mod n` for `a` coprime to `n` (extended Euclid); 0 when `n ≤ 1`.
-fn inverse_mod(a: usize, n: usize) -> usize {
-    if n <= 1 {
-        return 0;
-    }
-    let (mut r0, mut r1) = (n as i128, a as i128);
-    let (mut t0, mut t1) = (0i128, 1i128);
-    while r1 != 0 {
-        let q = r0 / r1;
-        (r0, r1) = (r1, r0 - q * r1);
-        (t0, t1) = (t1, t0 - q * t1);
-    }
-    t0.rem_euclid(n as i128) as usize
-}
-
-/// Fill `d` with row k = input `order[k]` (`row_step` from [`scramble`]), each side moved to its centroid and scaled to an
+/// Fill `d` with row k = input `order[k]`, each side moved to its centroid and scaled to an
 /// RMS distance of √2 (exactly `scale·(p − centre)`, as [`Similarity::apply`]). `None` when a
 /// coordinate — or a sum of them — is not finite (the caller then finds and reports it);
 /// otherwise the source's and the destination's [`Side`].
@@ -68,26 +49,24 @@ pub(crate) fn load(
     isa: Isa,
     src: &[Point2],
     dst: &[Point2],
-    row_step: usize,
+    order: &[usize],
     d: &mut SoaData,
 ) -> Option<[Side; 2]> {
-    let n = src.len().min(dst.len());
+    let n = order.len();
     for c in [&mut d.x, &mut d.y, &mut d.u, &mut d.v] {
         c.resize(n, 0.0);
     }
     let (x, y, u, v) = (&mut d.x[..n], &mut d.y[..n], &mut d.u[..n], &mut d.v[..n]);
-    // One pass for all four columns, reading the input front to back (so the hardware
-    // prefetches it when it is not in cache) and scattering the rows.
-    let mut k = 0usize;
-    for (p, q) in src.iter().zip(dst) {
-        x[k] = p.x;
-        y[k] = p.y;
-        u[k] = q.x;
-        v[k] = q.y;
-        k += row_step;
-        if k >= n {
-            k -= n;
-        }
+    // One pass for all four columns, writing the rows in order and gathering the input (the
+    // caller has usually just written it, so it is in cache: measured faster than reading it
+    // front to back and scattering the rows, 1.3 against 2.3 µs at N = 1000).
+    let cols = x
+        .iter_mut()
+        .zip(y.iter_mut())
+        .zip(u.iter_mut().zip(v.iter_mut()));
+    for (((xk, yk), (uk, vk)), &i) in cols.zip(order) {
+        let (p, q) = (src[i], dst[i]);
+        (*xk, *yk, *uk, *vk) = (p.x, p.y, q.x, q.y);
     }
     Some([
         normalise_side(isa, &mut d.x, &mut d.y)?,
@@ -210,13 +189,15 @@ mod tests {
             let src = pts(n, |i| ((i * 37 % 641) as f64, (i * 91 % 479) as f64 + 0.25));
             let dst = pts(n, |i| (3.0 * i as f64 - 7.0, (i * i % 97) as f64));
             let mut order = Vec::new();
-            let step = scramble(n, &mut order);
-            for (i, &k) in order.iter().enumerate() {
-                assert_eq!(k * step % n, i); // input k sits at row i
+            scramble(n, &mut order);
+            let mut seen = vec![false; n];
+            for &i in &order {
+                seen[i] = true;
             }
+            assert!(seen.iter().all(|&b| b), "a permutation");
             for isa in [Isa::Baseline, Isa::detect()] {
                 let mut d = SoaData::default();
-                let [s, t] = load(isa, &src, &dst, step, &mut d).unwrap();
+                let [s, t] = load(isa, &src, &dst, &order, &mut d).unwrap();
                 let (s, t) = (s.unwrap(), t.unwrap());
                 assert!((s.1 - flatness(&src)).abs() < 1e-12);
                 assert!((t.1 - flatness(&dst)).abs() < 1e-12);
@@ -240,16 +221,16 @@ mod tests {
     #[test]
     fn load_reports_non_finite_and_coincident_sides() {
         let mut order = Vec::new();
-        let step = scramble(6, &mut order);
+        scramble(6, &mut order);
         let good = pts(6, |i| (i as f64, (i * i) as f64));
         let mut bad = good.clone();
         bad[3].y = f64::NAN;
         let mut d = SoaData::default();
-        assert!(load(Isa::detect(), &good, &bad, step, &mut d).is_none());
+        assert!(load(Isa::detect(), &good, &bad, &order, &mut d).is_none());
         let huge = pts(6, |_| (1e308, 1e308));
-        assert!(load(Isa::detect(), &huge, &good, step, &mut d).is_none());
+        assert!(load(Isa::detect(), &huge, &good, &order, &mut d).is_none());
         let same = pts(6, |_| (5.0, 5.0));
-        let [s, t] = load(Isa::detect(), &same, &good, step, &mut d).unwrap();
+        let [s, t] = load(Isa::detect(), &same, &good, &order, &mut d).unwrap();
         assert!(s.is_none() && t.is_some());
     }
 }
