@@ -46,6 +46,11 @@ const W_SD_SMALL: f64 = 2.0;
 /// See [`W_SD`].
 const SMALL_CONSENSUS: usize = 50;
 
+/// Inliers an LO refit uses at most (a multiple of the inlier arrays' padding, so the prefix
+/// needs no padding of its own).
+const LO_MAX_INLIERS: usize = 256;
+const _: () = assert!(LO_MAX_INLIERS % super::inliers::PAD == 0);
+
 /// Samples drawn from the current inliers to estimate how often an all-inlier sample passes.
 const PASS_RATE_SAMPLES: usize = 32;
 
@@ -246,7 +251,14 @@ fn local_optimization<S: Scorer>(
     for _ in 0..LO_MAX_STEPS {
         scratch.inl.gather(isa, d, &scratch.r2, scorer);
         current = true;
-        let Some(r) = refit(isa, &scratch.inl, &best.h) else {
+        // Refit on at most LO_MAX_INLIERS of them: the rows are scrambled, so the first ones
+        // are a random subset, and a refit from a few hundred inliers is within the noise of
+        // the full one for LO's purpose (a better model to score); the polish uses them all.
+        let all = scratch.inl.len;
+        scratch.inl.len = all.min(LO_MAX_INLIERS);
+        let r = refit(isa, &scratch.inl, &best.h);
+        scratch.inl.len = all;
+        let Some(r) = r else {
             break;
         };
         let Outcome::Scored { cost, inliers } =
