@@ -150,7 +150,7 @@ fn solve(
             *r = row_of[*r];
         }
     }
-    scratch.resize(n);
+    scratch.resize(d);
     let t_n = opts.threshold * td.scale;
     let t2 = t_n * t_n;
     let cfg = LoopConfig {

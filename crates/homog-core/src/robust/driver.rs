@@ -165,8 +165,10 @@ fn run_impl<S: Scorer, Smp: Sampler>(
         }
         draws += 1;
         sampler.sample(&mut idx);
-        let s: [[f64; 2]; 4] = std::array::from_fn(|k| [d.x[idx[k]], d.y[idx[k]]]);
-        let t: [[f64; 2]; 4] = std::array::from_fn(|k| [d.u[idx[k]], d.v[idx[k]]]);
+        // one row (half a cache line) per point instead of four columns
+        let rows: [[f64; 4]; 4] = std::array::from_fn(|k| scratch.rows[idx[k]]);
+        let s: [[f64; 2]; 4] = std::array::from_fn(|k| [rows[k][0], rows[k][1]]);
+        let t: [[f64; 2]; 4] = std::array::from_fn(|k| [rows[k][2], rows[k][3]]);
         let Ok(h) = solve_4pt(&s, &t) else {
             continue;
         };

@@ -277,6 +277,9 @@ fn cholesky9_solve(c: &Cholesky9, b: &[f64; 9]) -> [f64; 9] {
 /// Scratch buffers of the loop, the LO and the polish, allocated once per thread.
 #[derive(Default)]
 pub(crate) struct LoScratch {
+    /// The data's rows `(x, y, u, v)` side by side, for the minimal samples' random reads
+    /// (a sample touches 4 cache lines instead of 16).
+    pub rows: Vec<[f64; 4]>,
     /// Squared residuals of the current model.
     pub r2: Vec<f64>,
     /// Squared residuals of a candidate.
@@ -288,8 +291,14 @@ pub(crate) struct LoScratch {
 }
 
 impl LoScratch {
-    /// Size every buffer for `n` data, reusing the allocations of an earlier run.
-    pub fn resize(&mut self, n: usize) {
+    /// Size every buffer for the data `d` (and copy its rows), reusing the allocations of an
+    /// earlier run.
+    pub fn resize(&mut self, d: &SoaData) {
+        let n = d.len();
+        self.rows.clear();
+        let cols = d.x.iter().zip(&d.y).zip(d.u.iter().zip(&d.v));
+        self.rows
+            .extend(cols.map(|((&x, &y), (&u, &v))| [x, y, u, v]));
         // every entry is written before it is read: no need to clear
         for r in [&mut self.r2, &mut self.r2_alt] {
             r.resize(n, 0.0);
