@@ -68,7 +68,7 @@ fn homogr_robust_estimate_within_5px() {
     eprintln!(
         "homogr robust: median validation error {median:.3} px over {k} pairs, worst {worst:.3}"
     );
-    // Measured 1.36 px (USAC_MAGSAC: 1.49 px, LSQ on the true inliers: 0.94 px); the issue's
+    // Measured 1.38 px (USAC_MAGSAC: 1.49 px, LSQ on the true inliers: 0.94 px); the issue's
     // aim of ≤ 1.2 px is not reached yet, so this guards the current level.
     assert!(median <= 1.45, "median {median}");
 }

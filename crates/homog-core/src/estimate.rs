@@ -19,6 +19,17 @@ use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 pub const MIN_CONSENSUS: usize = 5;
 /// Scatter flatness `λmin/λmax` at or below which the input counts as exactly collinear.
 const COLLINEAR_FLATNESS: f64 = 1e-18;
+/// The final LM fits the points within `LM_WIDTH × threshold` of the DLT model, weighted by
+/// Tukey's biweight `(1 − r²/c²)²` with `c = LM_WIDTH · t` (0.56 at the threshold, 1 at 0),
+/// instead of the hard inliers: cutting the residual distribution at the threshold biases the
+/// fit toward the model that made the cut (on the synthetic benchmark, LS on the hard inliers
+/// was 4–5 % above the least-squares fit to the true inliers at N = 1000–5000; this is within
+/// 2.5 %), and on homogr it halves the seeds with a pair above 5 px. Measured 2026-12-13:
+/// hard inliers within 1.5·t or 2·t fixed the synthetic ratio but hurt homogr (BruggeTower 11
+/// of 24 seeds above 5 px at 1.5·t); Tukey with c = 2·t, 2.5·t, 3·t: 2 has the fewest bad
+/// seeds on homogr (BruggeTower 0/24 instead of 5/24), 3 the best synthetic ratio.
+const LM_WIDTH: f64 = 2.0;
+
 /// LM iterations of the final polish: it starts from the converged DLT refit, and a second
 /// step changed no homogr pair by more than 0.01 px nor the synthetic e_gt (measured
 /// 2026-12-13), while costing a pass over the inliers.
@@ -275,12 +286,18 @@ impl Run<'_> {
         let degeneracy = degeneracy?;
 
         if opts.refine {
-            if let Some(hl) = lm_forward(isa, &scratch.inl, &hn, POLISH_LM_ITERATIONS) {
-                // keep the polished model unless it loses inliers
+            // LM on the points within LM_WIDTH·t, Tukey-weighted (see LM_WIDTH), into `inl_alt`
+            let tukey = MagsacScorer {
+                threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
+            };
+            scratch.inl_alt.gather(isa, d, &scratch.r2, tukey);
+            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS) {
+                // keep the polished model unless it loses more than 1 % of the inliers (points
+                // at the threshold come and go)
                 let count = scratch.inl.len;
                 std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
                 std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
-                if scratch.eval_inliers(isa, &hl, d, scorer) >= count {
+                if scratch.eval_inliers(isa, &hl, d, scorer) >= count - count / 100 {
                     hn = hl;
                 } else {
                     std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);

@@ -98,7 +98,8 @@ impl Problem {
 ///     seed: seed of the sampler. Default 0.
 ///     quality: optional (N,) per-match quality, higher is better (e.g. ``-ratio``); when
 ///         given, PROSAC draws from the best matches first.
-///     refine: finish with Levenberg–Marquardt on the inliers. Default True.
+///     refine: finish with Levenberg–Marquardt on the forward error (points within
+///         2 × threshold, Tukey-weighted; the inliers are then recomputed). Default True.
 ///
 /// Returns:
 ///     A :class:`RobustResult` (``.H``, ``.inliers``, ``.num_inliers``, ``.rms``, …).

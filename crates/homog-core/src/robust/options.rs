@@ -110,7 +110,8 @@ pub struct RobustOptions<'a> {
     /// Per-match quality, **higher is better** (e.g. the negated ratio-test value). When
     /// given, PROSAC sampling draws from the best matches first. Default: `None`.
     pub quality: Option<&'a [f64]>,
-    /// Finish with Levenberg–Marquardt on the inliers' forward error after the DLT polish.
+    /// Finish with Levenberg–Marquardt on the forward error after the DLT polish (over the
+    /// points within 2 × threshold, Tukey-weighted; the inlier mask is then recomputed).
     /// Default: `true`.
     pub refine: bool,
 }

@@ -1,6 +1,8 @@
-//! The final Levenberg–Marquardt polish of the robust estimate: plain least squares on the
-//! forward transfer error over the compacted inliers, in the data's normalised frame (a
-//! uniform scale of the pixel error, so the minimiser is the pixel one), with `h33 = 1`.
+//! The final Levenberg–Marquardt polish of the robust estimate: weighted least squares on the
+//! forward transfer error over compacted points (their weights from the gather: Tukey's
+//! biweight in the robust polish), in the data's normalised frame (a uniform scale of the
+//! pixel error, so the minimiser is the pixel one), with `h33 = 1`. Every sum below carries
+//! the point's weight.
 //!
 //! The 8×8 normal equations `JᵀJ δ = −Jᵀr` are accumulated from 28 per-point sums instead of
 //! the Jacobian: with `p = (x, y, 1)`, `b = (x, y)`, `w = h₇x + h₈y + 1`, predictions
@@ -68,23 +70,29 @@ fn point_sums<const FMA: bool>(p: &[f64; 8], x: f64, y: f64, u: f64, v: f64) -> 
 #[inline(always)]
 fn sums_impl<const FMA: bool>(inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
     let m = inl.len;
-    let (x, y, u, v) = (&inl.x[..m], &inl.y[..m], &inl.u[..m], &inl.v[..m]);
+    let (x, y, u, v, w) = (
+        &inl.x[..m],
+        &inl.y[..m],
+        &inl.u[..m],
+        &inl.v[..m],
+        &inl.w[..m],
+    );
     let mut out = [0.0f64; SUMS];
     if cost_only {
         let mut acc = [0.0f64; PAD];
         for c in 0..m / PAD {
             for l in 0..PAD {
                 let j = c * PAD + l;
-                let w = fma::<FMA>(p[6], x[j], fma::<FMA>(p[7], y[j], 1.0));
-                let iw = 1.0 / w;
+                let den = fma::<FMA>(p[6], x[j], fma::<FMA>(p[7], y[j], 1.0));
+                let iw = 1.0 / den;
                 let ru = fma::<FMA>(p[0], x[j], fma::<FMA>(p[1], y[j], p[2])) * iw - u[j];
                 let rv = fma::<FMA>(p[3], x[j], fma::<FMA>(p[4], y[j], p[5])) * iw - v[j];
-                acc[l] = fma::<FMA>(ru, ru, fma::<FMA>(rv, rv, acc[l]));
+                acc[l] = fma::<FMA>(w[j], fma::<FMA>(ru, ru, rv * rv), acc[l]);
             }
         }
         out[SUMS - 1] = acc.iter().sum();
         for j in (m / PAD) * PAD..m {
-            out[SUMS - 1] += point_sums::<FMA>(p, x[j], y[j], u[j], v[j])[SUMS - 1];
+            out[SUMS - 1] += w[j] * point_sums::<FMA>(p, x[j], y[j], u[j], v[j])[SUMS - 1];
         }
         return out;
     }
@@ -94,7 +102,7 @@ fn sums_impl<const FMA: bool>(inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [
             let j = c * PAD + l;
             let t = point_sums::<FMA>(p, x[j], y[j], u[j], v[j]);
             for e in 0..SUMS {
-                acc[e][l] += t[e];
+                acc[e][l] = fma::<FMA>(w[j], t[e], acc[e][l]);
             }
         }
     }
@@ -104,7 +112,7 @@ fn sums_impl<const FMA: bool>(inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [
     for j in (m / PAD) * PAD..m {
         let t = point_sums::<FMA>(p, x[j], y[j], u[j], v[j]);
         for e in 0..SUMS {
-            out[e] += t[e];
+            out[e] += w[j] * t[e];
         }
     }
     out
@@ -152,8 +160,8 @@ fn normal_equations(t: &[f64; SUMS]) -> (SMatrix<f64, 8, 8>, SVector<f64, 8>) {
     (a, g)
 }
 
-/// Polish `h` (normalised frame, any scale) by `iterations` LM steps on the inliers' forward
-/// error. Returns `h` with `h33 = 1`, or `None` when `h33` is (near) zero, the inliers are
+/// Polish `h` (normalised frame, any scale) by `iterations` LM steps on the points' weighted
+/// forward error. Returns `h` with `h33 = 1`, or `None` when `h33` is (near) zero, the inliers are
 /// fewer than 5 or no step lowered the cost.
 pub(crate) fn lm_forward(
     isa: Isa,

@@ -178,9 +178,12 @@ pub(super) fn lm_sums(s: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; 28] {
         // iw is 0 on padding, so pu = pw = 0 there, and so are the padded u, v
         let ru = _mm256_sub_pd(pu, load(u, j));
         let rv = _mm256_sub_pd(pw, load(v, j));
-        a[27] = _mm256_fmadd_pd(ru, ru, _mm256_fmadd_pd(rv, rv, a[27]));
+        // every sum carries the point's weight (0 on padding)
+        let wt = load(w, j);
+        let r2 = _mm256_fmadd_pd(ru, ru, _mm256_mul_pd(rv, rv));
+        a[27] = _mm256_fmadd_pd(wt, r2, a[27]);
         if !cost_only {
-            let sw = _mm256_mul_pd(iw, iw);
+            let sw = _mm256_mul_pd(wt, _mm256_mul_pd(iw, iw));
             let (xx, xy, yy) = (
                 _mm256_mul_pd(xj, xj),
                 _mm256_mul_pd(xj, yj),
@@ -202,9 +205,10 @@ pub(super) fn lm_sums(s: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; 28] {
             a[16] = _mm256_fmadd_pd(sr, xx, a[16]);
             a[17] = _mm256_fmadd_pd(sr, xy, a[17]);
             a[18] = _mm256_fmadd_pd(sr, yy, a[18]);
-            let gu = _mm256_mul_pd(ru, iw);
-            let gv = _mm256_mul_pd(rv, iw);
-            let gb = _mm256_mul_pd(_mm256_fmadd_pd(pu, ru, _mm256_mul_pd(pw, rv)), iw);
+            let wiw = _mm256_mul_pd(wt, iw);
+            let gu = _mm256_mul_pd(ru, wiw);
+            let gv = _mm256_mul_pd(rv, wiw);
+            let gb = _mm256_mul_pd(_mm256_fmadd_pd(pu, ru, _mm256_mul_pd(pw, rv)), wiw);
             a[19] = _mm256_fmadd_pd(gu, xj, a[19]);
             a[20] = _mm256_fmadd_pd(gu, yj, a[20]);
             a[21] = _mm256_add_pd(a[21], gu);
