@@ -184,7 +184,16 @@ fn run_impl<S: Scorer, Smp: Sampler>(
         } else {
             usize::MAX
         };
-        match score(isa, &h, d, scorer, best_cost, inlier_bar, verify) {
+        match score(
+            isa,
+            &h,
+            d,
+            scorer,
+            best_cost,
+            inlier_bar,
+            verify,
+            &mut scratch.block,
+        ) {
             Outcome::SprtRejected { evaluated, inliers } => {
                 sprt.observe_rejected(inliers, evaluated);
             }
@@ -263,9 +272,15 @@ fn local_optimization<S: Scorer>(
         let Some(r) = r else {
             break;
         };
-        let Outcome::Scored { cost, inliers } =
-            score_into(isa, &r.h, d, scorer, best.cost, &mut scratch.r2_alt)
-        else {
+        let Outcome::Scored { cost, inliers } = score_into(
+            isa,
+            &r.h,
+            d,
+            scorer,
+            best.cost,
+            &mut scratch.r2_alt,
+            &mut scratch.block,
+        ) else {
             break;
         };
         if !(cost < best.cost) {

@@ -17,6 +17,10 @@ use super::sprt::Sprt;
 /// the SPRT and the bail are checked once per block.
 pub(crate) const BLOCK: usize = 256;
 
+/// The scoring kernel's residual buffer, owned by the caller so that it is not zeroed on
+/// every hypothesis (at 80 % outliers that memset was 5 % of the instructions).
+pub(crate) type Block = [f64; BLOCK];
+
 /// Correspondences as structure of arrays (the loop keeps them Hartley-normalised).
 #[derive(Debug, Clone, Default)]
 pub struct SoaData {
@@ -73,15 +77,16 @@ pub fn msac_score(isa: Isa, h: &[f64; 9], d: &SoaData, threshold_sq: f64) -> (f6
     } else {
         isa
     };
-    match score(
-        isa,
-        h,
-        d,
-        super::scorer::MsacScorer { threshold_sq },
-        f64::INFINITY,
-        usize::MAX,
-        None,
-    ) {
+    thread_local! {
+        static BUF: std::cell::RefCell<Block> = const { std::cell::RefCell::new([0.0; BLOCK]) };
+    }
+    let scorer = super::scorer::MsacScorer { threshold_sq };
+    let run = |buf: &mut Block| score(isa, h, d, scorer, f64::INFINITY, usize::MAX, None, buf);
+    let outcome = BUF.with(|b| match b.try_borrow_mut() {
+        Ok(mut buf) => run(&mut buf),
+        Err(_) => run(&mut [0.0; BLOCK]),
+    });
+    match outcome {
         Outcome::Scored { cost, inliers } => (cost, inliers),
         _ => (f64::INFINITY, 0),
     }
@@ -198,10 +203,10 @@ fn score_impl<S: Scorer, const FMA: bool>(
     best_inliers: usize,
     sprt: Option<&Sprt>,
     mut out: Option<&mut [f64]>,
+    buf: &mut Block,
 ) -> Outcome {
     let n = d.len();
     let t2 = scorer.threshold_sq();
-    let mut buf = [0.0f64; BLOCK];
     let (mut cost, mut inliers, mut llr) = (0.0f64, 0usize, 0.0f64);
     let mut start = 0;
     // Blocks grow from SPRT's first block (the fewest points that can reject a model) to
@@ -273,7 +278,7 @@ pub(crate) use isa_dispatch;
 isa_dispatch! {
     /// Score one hypothesis (row-major H in the data's frame), writing its squared residuals
     /// to `out` (as far as it got) when given.
-    fn score_out<S: Scorer>(h: &[f64; 9], d: &SoaData, scorer: S, best: f64, best_inliers: usize, sprt: Option<&Sprt>, out: Option<&mut [f64]>) -> Outcome
+    fn score_out<S: Scorer>(h: &[f64; 9], d: &SoaData, scorer: S, best: f64, best_inliers: usize, sprt: Option<&Sprt>, out: Option<&mut [f64]>, buf: &mut Block) -> Outcome
         => score_impl;
 }
 
@@ -288,8 +293,9 @@ pub(crate) fn score<S: Scorer>(
     best: f64,
     best_inliers: usize,
     sprt: Option<&Sprt>,
+    buf: &mut Block,
 ) -> Outcome {
-    score_out(isa, h, d, scorer, best, best_inliers, sprt, None)
+    score_out(isa, h, d, scorer, best, best_inliers, sprt, None, buf)
 }
 
 /// Score one hypothesis without SPRT, writing its squared residuals to `out` (complete when
@@ -301,8 +307,9 @@ pub(crate) fn score_into<S: Scorer>(
     scorer: S,
     best: f64,
     out: &mut [f64],
+    buf: &mut Block,
 ) -> Outcome {
-    score_out(isa, h, d, scorer, best, usize::MAX, None, Some(out))
+    score_out(isa, h, d, scorer, best, usize::MAX, None, Some(out), buf)
 }
 
 #[inline(always)]
@@ -357,8 +364,19 @@ mod tests {
         };
         let h = [1.0, 0.1, 0.02, -0.05, 0.95, 0.01, 0.01, 0.02, 1.0];
         let s = MsacScorer { threshold_sq: 0.01 };
-        let a = score_impl::<MsacScorer, false>(&h, &d, s, f64::INFINITY, usize::MAX, None, None);
-        let b = score(Isa::detect(), &h, &d, s, f64::INFINITY, usize::MAX, None);
+        let buf = &mut [0.0; BLOCK];
+        let a =
+            score_impl::<MsacScorer, false>(&h, &d, s, f64::INFINITY, usize::MAX, None, None, buf);
+        let b = score(
+            Isa::detect(),
+            &h,
+            &d,
+            s,
+            f64::INFINITY,
+            usize::MAX,
+            None,
+            buf,
+        );
         match (a, b) {
             (
                 Outcome::Scored {

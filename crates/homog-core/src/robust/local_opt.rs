@@ -8,7 +8,7 @@
 use nalgebra::{SMatrix, SymmetricEigen};
 
 use super::inliers::{moments, Inliers};
-use super::kernel::{residuals, Isa, SoaData};
+use super::kernel::{residuals, Block, Isa, SoaData};
 use super::scorer::Scorer;
 
 /// How many refits one LO run may chain while each improves the cost.
@@ -275,8 +275,9 @@ fn cholesky9_solve(c: &Cholesky9, b: &[f64; 9]) -> [f64; 9] {
 }
 
 /// Scratch buffers of the loop, the LO and the polish, allocated once per thread.
-#[derive(Default)]
 pub(crate) struct LoScratch {
+    /// The scoring kernel's block buffer.
+    pub block: Block,
     /// The data's rows `(x, y, u, v)` side by side, for the minimal samples' random reads
     /// (a sample touches 4 cache lines instead of 16).
     pub rows: Vec<[f64; 4]>,
@@ -288,6 +289,19 @@ pub(crate) struct LoScratch {
     pub inl: Inliers,
     /// A second inlier set (the previous polish round's).
     pub inl_alt: Inliers,
+}
+
+impl Default for LoScratch {
+    fn default() -> Self {
+        LoScratch {
+            block: [0.0; super::kernel::BLOCK],
+            rows: Vec::new(),
+            r2: Vec::new(),
+            r2_alt: Vec::new(),
+            inl: Inliers::default(),
+            inl_alt: Inliers::default(),
+        }
+    }
 }
 
 impl LoScratch {
