@@ -83,6 +83,7 @@ fn triplets(p: &[[f64; 2]; 4]) -> [f64; 4] {
 }
 
 #[inline(always)]
+#[allow(clippy::needless_bitwise_bool)] // deliberate: branch-free, see below
 fn checks(
     ls: &[f64; 4],
     ms: &[f64; 4],
@@ -91,21 +92,25 @@ fn checks(
 ) -> Result<(), SampleRejection> {
     let ts = COLLINEAR_TOLERANCE * diag_sq(s);
     let td = COLLINEAR_TOLERANCE * diag_sq(d);
-    // `!(x > t)` also rejects NaN.
-    if !(ls[0].abs() > ts && ls[1].abs() > ts && ls[2].abs() > ts && ls[3].abs() > ts) {
-        return Err(SampleRejection::CollinearSource);
+    // Every test is evaluated and combined with `&` (no short circuit): one data-dependent
+    // branch per sample instead of up to eleven, which the predictor cannot learn (most
+    // samples of outlier-rich data fail one test or another). `!(x > t)` rejects NaN.
+    let big = |v: &[f64; 4], t: f64| {
+        (v[0].abs() > t) & (v[1].abs() > t) & (v[2].abs() > t) & (v[3].abs() > t)
+    };
+    let o = ls[0] * ms[0] > 0.0;
+    let oriented =
+        (o == (ls[1] * ms[1] > 0.0)) & (o == (ls[2] * ms[2] > 0.0)) & (o == (ls[3] * ms[3] > 0.0));
+    if big(ls, ts) & big(ms, td) & oriented {
+        return Ok(());
     }
-    if !(ms[0].abs() > td && ms[1].abs() > td && ms[2].abs() > td && ms[3].abs() > td) {
-        return Err(SampleRejection::CollinearDestination);
-    }
-    let o = ls[0] * ms[0];
-    if (o > 0.0) != (ls[1] * ms[1] > 0.0)
-        || (o > 0.0) != (ls[2] * ms[2] > 0.0)
-        || (o > 0.0) != (ls[3] * ms[3] > 0.0)
-    {
-        return Err(SampleRejection::Orientation);
-    }
-    Ok(())
+    Err(if !big(ls, ts) {
+        SampleRejection::CollinearSource
+    } else if !big(ms, td) {
+        SampleRejection::CollinearDestination
+    } else {
+        SampleRejection::Orientation
+    })
 }
 
 /// Run only the sample checks.
