@@ -115,9 +115,25 @@ fn draw_distinct(rng: &mut Rng, n: usize, out: &mut [usize], k: usize) {
 }
 
 impl Sampler for UniformSampler {
+    /// Four draws, redrawn together in the rare case two coincide (probability ≈ 6/n): the
+    /// six comparisons are one branch, where drawing index by index against the earlier ones
+    /// branched on every comparison.
     #[inline(always)]
+    #[allow(clippy::needless_bitwise_bool)] // deliberate: branch-free
     fn sample(&mut self, out: &mut [usize; 4]) {
-        draw_distinct(&mut self.rng, self.n, out, 4);
+        loop {
+            let c: [usize; 4] = std::array::from_fn(|_| self.rng.below(self.n));
+            let clash = (c[0] == c[1])
+                | (c[0] == c[2])
+                | (c[0] == c[3])
+                | (c[1] == c[2])
+                | (c[1] == c[3])
+                | (c[2] == c[3]);
+            if !clash {
+                *out = c;
+                return;
+            }
+        }
     }
 }
 
