@@ -34,11 +34,23 @@ fn tls_line(s: &[f64; 6]) -> Option<([f64; 2], [f64; 2], f64, f64)> {
     let (cx, cy) = (s[1] / n, s[2] / n);
     let (cxx, cxy, cyy) = (s[3] / n - cx * cx, s[4] / n - cx * cy, s[5] / n - cy * cy);
     // direction of the largest eigenvalue of [[cxx, cxy], [cxy, cyy]]
-    let theta = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
-    let (dx, dy) = (theta.cos(), theta.sin());
     let half_tr = 0.5 * (cxx + cyy);
     let r = (0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy).sqrt();
-    Some(([cx, cy], [-dy, dx], (half_tr - r).max(0.0), half_tr + r))
+    let lmax = half_tr + r;
+    // The line's direction is the eigenvector of λmax, from the better-conditioned of the two
+    // rows of (C − λmax·I) (no trigonometry); any direction when the scatter is isotropic.
+    let (dx, dy) = if cxx >= cyy {
+        (lmax - cyy, cxy)
+    } else {
+        (cxy, lmax - cxx)
+    };
+    let len = dx.hypot(dy);
+    let (dx, dy) = if len > 0.0 {
+        (dx / len, dy / len)
+    } else {
+        (1.0, 0.0)
+    };
+    Some(([cx, cy], [-dy, dx], (half_tr - r).max(0.0), lmax))
 }
 
 /// The first line fit (centroid, normal, λmin, λmax) of the inliers' destination points: one
