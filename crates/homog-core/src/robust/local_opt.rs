@@ -148,7 +148,8 @@ fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
 }
 
 /// Smallest eigenvector of the PSD normal matrix by inverse iteration warm-started at the
-/// current model: 2 solves with a fixed-size Cholesky factor, ≈ 8× cheaper than a full
+/// current model: 2 solves with its block Cholesky factor ([`BlockCholesky`]), ≈ 8× cheaper
+/// than a full
 /// eigen-decomposition (FLOOR.md measured 3 steps to give the same H to 1e-13; from a warm
 /// start, with the DLT's null direction well separated, 2 reach the noise level on the
 /// synthetic and homogr data). `None` if the shifted matrix is not positive definite.
@@ -156,10 +157,10 @@ fn inverse_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
     inverse_iteration_steps(m, warm, 2)
 }
 
-/// Inverse iteration with a given number of steps.
+/// Inverse iteration with a given number of steps (`m` from [`normal_matrix`]).
 fn inverse_iteration_steps(m: &Matrix9, warm: &[f64; 9], steps: usize) -> Option<[f64; 9]> {
     let shift = 1e-13 * m.trace().max(f64::MIN_POSITIVE);
-    let l = cholesky9(m, shift)?;
+    let l = BlockCholesky::new(m, shift)?;
     let mut x = *warm;
     let unit = |x: &mut [f64; 9]| {
         let nrm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -176,12 +177,127 @@ fn inverse_iteration_steps(m: &Matrix9, warm: &[f64; 9], steps: usize) -> Option
         return None;
     }
     for _ in 0..steps {
-        x = cholesky9_solve(&l, &x);
+        x = l.solve(&x);
         if !unit(&mut x) {
             return None;
         }
     }
     Some(x)
+}
+
+/// Lower Cholesky factor of a 3×3 `a + shift·I` and the reciprocals of its diagonal.
+#[inline(always)]
+fn chol3(a: [[f64; 3]; 3], shift: f64) -> Option<([[f64; 3]; 3], [f64; 3])> {
+    let mut l = [[0.0f64; 3]; 3];
+    let mut inv = [0.0f64; 3];
+    for j in 0..3 {
+        let mut d = a[j][j] + shift;
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        let dj = d.sqrt();
+        l[j][j] = dj;
+        inv[j] = 1.0 / dj;
+        for i in j + 1..3 {
+            let mut v = a[i][j];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k];
+            }
+            l[i][j] = v * inv[j];
+        }
+    }
+    Some((l, inv))
+}
+
+/// `L⁻¹ b` for a 3×3 lower factor with reciprocal diagonal `inv`.
+#[inline(always)]
+fn fwd3(l: &[[f64; 3]; 3], inv: &[f64; 3], b: [f64; 3]) -> [f64; 3] {
+    let y0 = b[0] * inv[0];
+    let y1 = (b[1] - l[1][0] * y0) * inv[1];
+    let y2 = (b[2] - l[2][0] * y0 - l[2][1] * y1) * inv[2];
+    [y0, y1, y2]
+}
+
+/// `L⁻ᵀ b` for a 3×3 lower factor with reciprocal diagonal `inv`.
+#[inline(always)]
+fn bwd3(l: &[[f64; 3]; 3], inv: &[f64; 3], b: [f64; 3]) -> [f64; 3] {
+    let x2 = b[2] * inv[2];
+    let x1 = (b[1] - l[2][1] * x2) * inv[1];
+    let x0 = (b[0] - l[1][0] * x1 - l[2][0] * x2) * inv[0];
+    [x0, x1, x2]
+}
+
+/// The Cholesky factor of a DLT normal matrix `[[S0, 0, A31ᵀ], [0, S0, A32ᵀ], [A31, A32, Sr]]`
+/// (plus `shift·I`; `normal_matrix` builds them so) by blocks: `L = [[L11, 0, 0], [0, L11, 0],
+/// [L31, L32, L33]]` with `L11 = chol(S0)` — one 3×3 factor serves both leading blocks —
+/// `L3k = A3k·L11⁻ᵀ` and `L33 = chol(Sr − L31L31ᵀ − L32L32ᵀ)`: two 3×3 factorisations
+/// instead of a 9×9 one, whose latency chains dominated the refits.
+struct BlockCholesky {
+    l11: [[f64; 3]; 3],
+    inv11: [f64; 3],
+    l31: [[f64; 3]; 3],
+    l32: [[f64; 3]; 3],
+    l33: [[f64; 3]; 3],
+    inv33: [f64; 3],
+}
+
+impl BlockCholesky {
+    fn new(m: &Matrix9, shift: f64) -> Option<Self> {
+        debug_assert!((0..3).all(|r| (3..6).all(|c| m[(r, c)] == 0.0)));
+        let block = |r0: usize, c0: usize| -> [[f64; 3]; 3] {
+            std::array::from_fn(|r| std::array::from_fn(|c| m[(r0 + r, c0 + c)]))
+        };
+        let (l11, inv11) = chol3(block(0, 0), shift)?;
+        let (a31, a32) = (block(6, 0), block(6, 3));
+        // row i of L3k solves L11·zᵀ = (row i of A3k)ᵀ
+        let l31: [[f64; 3]; 3] = std::array::from_fn(|i| fwd3(&l11, &inv11, a31[i]));
+        let l32: [[f64; 3]; 3] = std::array::from_fn(|i| fwd3(&l11, &inv11, a32[i]));
+        let sr = block(6, 6);
+        let schur: [[f64; 3]; 3] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let mut v = sr[i][j];
+                for k in 0..3 {
+                    v -= l31[i][k] * l31[j][k] + l32[i][k] * l32[j][k];
+                }
+                v
+            })
+        });
+        let (l33, inv33) = chol3(schur, shift)?;
+        Some(BlockCholesky {
+            l11,
+            inv11,
+            l31,
+            l32,
+            l33,
+            inv33,
+        })
+    }
+
+    /// Solve `L Lᵀ x = b`.
+    fn solve(&self, b: &[f64; 9]) -> [f64; 9] {
+        let (l11, i11, l33, i33) = (&self.l11, &self.inv11, &self.l33, &self.inv33);
+        let y1 = fwd3(l11, i11, [b[0], b[1], b[2]]);
+        let y2 = fwd3(l11, i11, [b[3], b[4], b[5]]);
+        let r3: [f64; 3] = std::array::from_fn(|i| {
+            let mut v = b[6 + i];
+            for k in 0..3 {
+                v -= self.l31[i][k] * y1[k] + self.l32[i][k] * y2[k];
+            }
+            v
+        });
+        let x3 = bwd3(l33, i33, fwd3(l33, i33, r3));
+        let t = |l3: &[[f64; 3]; 3], y: [f64; 3]| -> [f64; 3] {
+            std::array::from_fn(|k| y[k] - (0..3).map(|i| l3[i][k] * x3[i]).sum::<f64>())
+        };
+        let x1 = bwd3(l11, i11, t(&self.l31, y1));
+        let x2 = bwd3(l11, i11, t(&self.l32, y2));
+        [
+            x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], x3[0], x3[1], x3[2],
+        ]
+    }
 }
 
 /// Lower Cholesky factor of `m + shift·I` (fixed size, fully unrollable: ≈ 3× faster than the
@@ -252,7 +368,8 @@ impl Cholesky9 {
     }
 }
 
-/// Solve `L Lᵀ x = b`.
+/// Solve `L Lᵀ x = b` (the reference the block factor is tested against).
+#[cfg(test)]
 fn cholesky9_solve(c: &Cholesky9, b: &[f64; 9]) -> [f64; 9] {
     let (l, inv) = (&c.l, &c.inv);
     let mut y = [0.0f64; 9];
@@ -336,6 +453,33 @@ impl LoScratch {
     ) -> usize {
         residuals(isa, h, d, &mut self.r2);
         self.inl.gather(isa, d, &self.r2, scorer)
+    }
+}
+
+#[cfg(test)]
+mod block_tests {
+    use super::*;
+
+    #[test]
+    fn block_cholesky_solves_like_the_dense_factor() {
+        let mut inl = Inliers::default();
+        let n = 37;
+        let d = SoaData {
+            x: (0..n).map(|i| (f64::from(i) * 0.37).sin()).collect(),
+            y: (0..n).map(|i| (f64::from(i) * 0.71).cos()).collect(),
+            u: (0..n).map(|i| (f64::from(i) * 0.23).sin() * 1.3).collect(),
+            v: (0..n).map(|i| (f64::from(i) * 0.05).cos() * 0.9).collect(),
+        };
+        let s = super::super::scorer::MsacScorer { threshold_sq: 1.0 };
+        inl.gather(Isa::Baseline, &d, &vec![0.0; n as usize], s);
+        let m = normal_matrix(Isa::Baseline, &inl);
+        let b: [f64; 9] = std::array::from_fn(|i| 1.0 - 0.3 * i as f64);
+        let dense = cholesky9_solve(&cholesky9(&m, 1e-9).unwrap(), &b);
+        let block = BlockCholesky::new(&m, 1e-9).unwrap().solve(&b);
+        let scale = dense.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        for (p, q) in dense.iter().zip(&block) {
+            assert!((p - q).abs() <= 1e-9 * scale, "{dense:?} vs {block:?}");
+        }
     }
 }
 
