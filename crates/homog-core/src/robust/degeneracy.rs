@@ -44,7 +44,7 @@ fn tls_line(s: &[f64; 6]) -> Option<([f64; 2], [f64; 2], f64, f64)> {
     } else {
         (cxy, lmax - cxx)
     };
-    let len = dx.hypot(dy);
+    let len = (dx * dx + dy * dy).sqrt(); // no overflow: normalised coordinates
     let (dx, dy) = if len > 0.0 {
         (dx / len, dy / len)
     } else {

@@ -76,22 +76,24 @@ impl Sprt {
             self.a = f64::INFINITY;
             return;
         }
-        let c = (1.0 - d) * ((1.0 - d) / (1.0 - e)).ln() + d * (d / e).ln();
+        self.log_in = (d / e).ln();
+        self.log_out = ((1.0 - d) / (1.0 - e)).ln();
+        let c = (1.0 - d) * self.log_out + d * self.log_in;
         let k = SPRT_T_M * c;
-        // A = K + 1 + ln A by fixed-point iteration (it contracts fast: |d/dA ln A| = 1/A)
-        let mut a = k + 1.0;
-        for _ in 0..20 {
-            let next = k + 1.0 + a.ln();
-            let done = (next - a).abs() <= 1e-9 * next;
-            a = next;
-            if done {
+        // A solves A = K + 1 + ln A (its larger root). Newton on f(A) = A − ln A − (K + 1),
+        // convex, from 2(K + 1), which lies right of the root: monotone, quadratic, 3–5 logs
+        // (the fixed-point iteration took up to 20).
+        let mut a = 2.0 * (k + 1.0);
+        for _ in 0..12 {
+            let step = (a - a.ln() - (k + 1.0)) / (1.0 - 1.0 / a);
+            a -= step;
+            if step.abs() <= 1e-12 * a {
                 break;
             }
         }
         self.a = a;
-        self.log_a = a.ln();
-        self.log_in = (d / e).ln();
-        self.log_out = ((1.0 - d) / (1.0 - e)).ln();
+        // ln A = A − K − 1 at the root
+        self.log_a = a - (k + 1.0);
         let to_reject = (self.log_a / self.log_out).ceil();
         self.first_block = if to_reject.is_finite() && to_reject < 64.0 {
             (to_reject as usize + 1).next_multiple_of(8).max(8)

@@ -114,6 +114,7 @@ fn checks(
 }
 
 /// Run only the sample checks.
+#[inline]
 pub(crate) fn check_sample(s: &[[f64; 2]; 4], d: &[[f64; 2]; 4]) -> Result<(), SampleRejection> {
     checks(&triplets(s), &triplets(d), s, d)
 }
