@@ -207,10 +207,13 @@ impl Homography {
     /// ```
     pub fn map_points(&self, pts: &[Point2]) -> Result<Vec<Point2>> {
         crate::types::check_finite_points(pts, "points")?;
-        pts.iter()
-            .enumerate()
-            .map(|(index, p)| self.try_map(*p).ok_or(Error::AtInfinity { index }))
-            .collect()
+        // sized once (collecting into a Result grows the Vec by reallocation: a third of the
+        // time of `project` from Python went there)
+        let mut out = Vec::with_capacity(pts.len());
+        for (index, p) in pts.iter().enumerate() {
+            out.push(self.try_map(*p).ok_or(Error::AtInfinity { index })?);
+        }
+        Ok(out)
     }
 
     /// The inverse map (normalised by the same rule), or `None` when numerically singular.

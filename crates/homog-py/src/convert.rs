@@ -71,7 +71,7 @@ fn real_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, P
 fn with_view2<T>(
     obj: &Bound<'_, PyAny>,
     name: &str,
-    expected: &str,
+    expected: impl Fn() -> String,
     accepts: impl Fn(&[usize]) -> bool,
     read: impl FnOnce(ArrayView2<'_, f64>) -> T,
 ) -> PyResult<T> {
@@ -82,7 +82,8 @@ fn with_view2<T>(
     let view = ro.as_array();
     let shape_err = || {
         PyValueError::new_err(format!(
-            "{name} must have shape {expected}, got {}",
+            "{name} must have shape {}, got {}",
+            expected(),
             shape_str(view.shape())
         ))
     };
@@ -106,7 +107,7 @@ pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Point2>> {
     with_view2(
         obj,
         name,
-        "(N, 2) or (N, 1, 2)",
+        || "(N, 2) or (N, 1, 2)".to_owned(),
         |s| matches!(s, [_, 2] | [_, 1, 2]),
         |v| match v.as_slice() {
             // the common case, a C-ordered (N, 2) float64 array: read it straight
@@ -128,7 +129,7 @@ pub fn matrix(obj: &Bound<'_, PyAny>, name: &str, rows: usize, cols: usize) -> P
     with_view2(
         obj,
         name,
-        &format!("({rows}, {cols})"),
+        || format!("({rows}, {cols})"),
         |s| s == [rows, cols],
         |v| v.iter().copied().collect(),
     )
