@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    assess, cost_of, lm_forward, load, normal_matrix, refit, run, scramble, spectrum, Isa,
+    assess, cost_of, extent, lm_forward, load, normal_matrix, refit, run, scramble, spectrum, Isa,
     LoScratch, LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer,
     RobustMethod, RobustOptions, RobustReport, Sampler, Scorer, SoaData, UniformSampler,
     POLISH_MAX_ROUNDS,
@@ -164,6 +164,7 @@ fn solve(
     scratch.resize(d);
     let t_n = opts.threshold * td.scale;
     let t2 = t_n * t_n;
+    let [width, height] = extent(&d.u, &d.v);
     let cfg = LoopConfig {
         confidence: opts.confidence,
         max_iterations: opts.max_iterations,
@@ -171,9 +172,9 @@ fn solve(
         max_draws: opts.draw_cap(),
         local_optimization: matches!(opts.method, RobustMethod::LoRansac | RobustMethod::Magsac),
         isa: Isa::detect(),
+        diameter: width.hypot(height),
     };
     let run = Run {
-        dst,
         d,
         order,
         ranked,
@@ -181,6 +182,7 @@ fn solve(
         opts,
         ts,
         td,
+        area: width * height / (td.scale * td.scale),
     };
     match opts.method {
         RobustMethod::Ransac => run.finish(RansacScorer { threshold_sq: t2 }, scratch),
@@ -193,7 +195,6 @@ fn solve(
 
 /// Everything the loop and the polish need, resolved once.
 struct Run<'a> {
-    dst: &'a [Point2],
     d: &'a SoaData,
     order: &'a [usize],
     ranked: &'a [usize],
@@ -201,12 +202,13 @@ struct Run<'a> {
     opts: &'a RobustOptions<'a>,
     ts: &'a Similarity,
     td: &'a Similarity,
+    /// Bounding-box area of the destination points, pixels².
+    area: f64,
 }
 
 impl Run<'_> {
     fn finish<S: Scorer>(&self, scorer: S, scratch: &mut LoScratch) -> Result<RobustReport> {
         let Run {
-            dst,
             d,
             order,
             ranked,
@@ -214,6 +216,7 @@ impl Run<'_> {
             opts,
             ts,
             td,
+            area,
         } = *self;
         let n = d.len();
         let res = if opts.quality.is_some() {
@@ -239,7 +242,7 @@ impl Run<'_> {
             )));
         };
         let needed =
-            n.min(MIN_CONSENSUS.max(4 + chance_inliers(dst, opts.threshold, res.iterations)));
+            n.min(MIN_CONSENSUS.max(4 + chance_inliers(n, area, opts.threshold, res.iterations)));
         let isa = cfg.isa;
 
         // Polish: weighted DLT refits until the inlier set stops changing. `scratch.inl` holds
@@ -338,29 +341,17 @@ impl Run<'_> {
 /// where `λ = (N − 4)·p` and `p = π t² / A` is the chance that a uniformly placed destination
 /// point (bounding box area `A`) lands within the threshold of a model's prediction. A model
 /// with no more support than this is no consensus (the non-randomness idea of PROSAC, Chum &
-/// Matas 2005).
-fn chance_inliers(dst: &[Point2], threshold: f64, iterations: usize) -> usize {
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for p in dst {
-        x0 = x0.min(p.x);
-        x1 = x1.max(p.x);
-        y0 = y0.min(p.y);
-        y1 = y1.max(p.y);
-    }
-    let area = ((x1 - x0) * (y1 - y0)).max(f64::MIN_POSITIVE);
+/// Matas 2005). `area` is `A` in pixels², `n` the number of correspondences.
+fn chance_inliers(n: usize, area: f64, threshold: f64, iterations: usize) -> usize {
+    let area = area.max(f64::MIN_POSITIVE);
     let p = (std::f64::consts::PI * threshold * threshold / area).min(1.0);
-    let lambda = dst.len().saturating_sub(4) as f64 * p;
+    let lambda = n.saturating_sub(4) as f64 * p;
     let alpha = 0.01 / iterations.max(1) as f64;
     // P(X ≥ k) = 1 − Σ_{j<k} e^{−λ} λ^j / j!
     let mut term = (-lambda).exp();
     let mut cdf = term;
     let mut k = 1usize;
-    while 1.0 - cdf > alpha && k < dst.len() {
+    while 1.0 - cdf > alpha && k < n {
         term *= lambda / k as f64;
         cdf += term;
         k += 1;

@@ -23,6 +23,8 @@ pub(crate) struct LoopConfig {
     pub max_draws: usize,
     pub local_optimization: bool,
     pub isa: Isa,
+    /// Diagonal of the destination points' bounding box (the data's frame).
+    pub diameter: f64,
 }
 
 /// What the loop found (in the data's normalised frame).
@@ -137,7 +139,7 @@ fn run_impl<S: Scorer, Smp: Sampler>(
     let mut idx = [0usize; 4];
     let mut check_rng = Rng::new(0x0C4E_C4ED);
     let tol = OFF_LINE_FACTOR * scorer.threshold_sq().sqrt();
-    let diameter = diameter(d);
+    let diameter = cfg.diameter;
     // whether `scratch.inl` holds the best model's inliers
     let mut inl_is_best = false;
     let stop = loop {
@@ -312,16 +314,4 @@ fn bound(inliers: usize, n: usize, confidence: f64, acceptance: f64) -> usize {
     };
     let w_low = (w - k * (w * (1.0 - w) / n as f64).sqrt()).max(0.5 * w);
     required_iterations(w_low, confidence, acceptance)
-}
-
-/// Diagonal of the destination points' bounding box.
-fn diameter(d: &SoaData) -> f64 {
-    let fold = |a: &[f64]| {
-        a.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            })
-    };
-    let ((u0, u1), (v0, v1)) = (fold(&d.u), fold(&d.v));
-    (u1 - u0).hypot(v1 - v0)
 }

@@ -43,7 +43,7 @@ pub use options::{
     DEFAULT_MAX_ITERATIONS, DEFAULT_THRESHOLD,
 };
 pub(crate) use polish::lm_forward;
-pub(crate) use prepare::{load, scramble};
+pub(crate) use prepare::{extent, load, scramble};
 pub use report::{Degeneracy, RobustReport, StopReason};
 pub use sampler::{ProsacSampler, Rng, Sampler, UniformSampler, PROSAC_T_N};
 pub use scorer::{MagsacScorer, MsacScorer, RansacScorer, Scorer};

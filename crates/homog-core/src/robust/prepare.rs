@@ -79,6 +79,33 @@ isa_dispatch! {
     fn normalise_side(x: &mut [f64], y: &mut [f64]) -> Option<Side> => normalise_side_impl;
 }
 
+/// Width and height of the bounding box of `(u, v)`, by lane-wise compare-selects (the data
+/// are finite here; `f64::min` would add NaN handling that keeps the loop scalar).
+pub(crate) fn extent(u: &[f64], v: &[f64]) -> [f64; 2] {
+    let side = |a: &[f64]| {
+        let (mut lo, mut hi) = ([f64::INFINITY; L], [f64::NEG_INFINITY; L]);
+        let chunks = a.chunks_exact(L);
+        for &t in chunks.remainder() {
+            lo[0] = if t < lo[0] { t } else { lo[0] };
+            hi[0] = if t > hi[0] { t } else { hi[0] };
+        }
+        for ch in chunks {
+            for l in 0..L {
+                lo[l] = if ch[l] < lo[l] { ch[l] } else { lo[l] };
+                hi[l] = if ch[l] > hi[l] { ch[l] } else { hi[l] };
+            }
+        }
+        let lo = lo
+            .iter()
+            .fold(f64::INFINITY, |m, &t| if t < m { t } else { m });
+        let hi = hi
+            .iter()
+            .fold(f64::NEG_INFINITY, |m, &t| if t > m { t } else { m });
+        (hi - lo).max(0.0)
+    };
+    [side(u), side(v)]
+}
+
 /// Lanes of the vectorised passes.
 const L: usize = 4;
 
