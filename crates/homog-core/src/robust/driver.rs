@@ -57,14 +57,19 @@ const _: () = assert!(LO_MAX_INLIERS % super::inliers::PAD == 0);
 const PASS_RATE_SAMPLES: usize = 32;
 
 /// Fraction of random 4-subsets of the inliers that pass the minimal solver's checks (at least
-/// `1 / PASS_RATE_SAMPLES`, so the bound stays finite).
+/// `1 / PASS_RATE_SAMPLES`, so the bound stays finite). Sequential: when the first half of the
+/// samples all pass — the common case of well-spread inliers — the rate is 1 and the second
+/// half is not drawn; otherwise all of them are.
 fn inlier_pass_rate(inl: &Inliers, rng: &mut Rng) -> f64 {
     let m = inl.len;
     if m < 4 {
         return 1.0;
     }
     let mut ok = 0usize;
-    for _ in 0..PASS_RATE_SAMPLES {
+    for drawn in 0..PASS_RATE_SAMPLES {
+        if drawn == PASS_RATE_SAMPLES / 2 && ok == drawn {
+            return 1.0;
+        }
         let mut k = [0usize; 4];
         let mut j = 0;
         while j < 4 {
