@@ -81,9 +81,14 @@ impl Sprt {
         let c = (1.0 - d) * self.log_out + d * self.log_in;
         let k = SPRT_T_M * c;
         // A solves A = K + 1 + ln A (its larger root). Newton on f(A) = A − ln A − (K + 1),
-        // convex, from 2(K + 1), which lies right of the root: monotone, quadratic, 3–5 logs
-        // (the fixed-point iteration took up to 20).
-        let mut a = 2.0 * (k + 1.0);
+        // convex with f' = 1 − 1/A ≥ 1/2 for A ≥ 2: from the previous A when there is one (the
+        // test is recomputed often, with small changes: 1–2 logs), else from 2(K + 1), which
+        // lies right of the root (3–5 logs; the fixed-point iteration took up to 20).
+        let mut a = if self.a.is_finite() && self.a >= 2.0 {
+            self.a
+        } else {
+            2.0 * (k + 1.0)
+        };
         for _ in 0..12 {
             let step = (a - a.ln() - (k + 1.0)) / (1.0 - 1.0 / a);
             a -= step;
