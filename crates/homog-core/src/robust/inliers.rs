@@ -39,9 +39,11 @@ impl Inliers {
         if isa == Isa::Avx2Fma {
             // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
             #[allow(unsafe_code)]
-            let k = unsafe { simd::gather(d, r2, scorer.threshold_sq(), self) };
-            for w in &mut self.w[..k] {
-                *w = scorer.weight(*w); // the kernel left r² there
+            let k = unsafe { simd::gather(d, r2, scorer.threshold_sq(), self, !S::HARD) };
+            if !S::HARD {
+                for w in &mut self.w[..k] {
+                    *w = scorer.weight(*w); // the kernel left r² there
+                }
             }
             return self.finish(k);
         }

@@ -14,6 +14,9 @@ pub trait Scorer: Copy + Send + Sync {
     fn cost(&self, r2: f64) -> f64;
     /// The squared inlier threshold `t²`.
     fn threshold_sq(&self) -> f64;
+    /// Whether [`Scorer::weight`] is 1 for every inlier (the default `weight`); a scorer that
+    /// overrides `weight` must set this to `false`.
+    const HARD: bool = true;
     /// Weight of an inlier in the weighted polish (1 for hard scorers).
     #[inline(always)]
     fn weight(&self, r2: f64) -> f64 {
@@ -78,6 +81,7 @@ pub struct MagsacScorer {
 }
 
 impl Scorer for MagsacScorer {
+    const HARD: bool = false;
     #[inline(always)]
     fn cost(&self, r2: f64) -> f64 {
         if r2 < self.threshold_sq {

@@ -269,15 +269,17 @@ const PACK32: [[u8; 16]; 16] = {
 };
 
 /// Compaction of the rows with `r2 < t2` into `out` (`x, y, u, v` and, in `out.w`, their
-/// `r2` — the caller turns it into weights), 4 rows per step by table-driven permutes.
-/// `out`'s arrays must hold `n + PAD` entries. Returns the number of inliers.
+/// `r2` — the caller turns it into weights — or, without `keep_r2`, the hard weight 1), 4 rows
+/// per step by table-driven permutes. `out`'s arrays must hold `n + PAD` entries. Returns the
+/// number of inliers.
 #[target_feature(enable = "avx2,fma")]
-pub(super) fn gather(d: &SoaData, r2: &[f64], t2: f64, out: &mut Inliers) -> usize {
+pub(super) fn gather(d: &SoaData, r2: &[f64], t2: f64, out: &mut Inliers, keep_r2: bool) -> usize {
     let n = d.len();
     let n4 = n / 4 * 4;
     let (x, y, u, v, r2) = (&d.x[..n], &d.y[..n], &d.u[..n], &d.v[..n], &r2[..n]);
     assert!(out.x.len() >= n + PAD && out.idx.len() >= n + PAD);
     let t2v = _mm256_set1_pd(t2);
+    let ones = _mm256_set1_pd(1.0);
     let mut k = 0usize;
     let mut rows = _mm_setr_epi32(0, 1, 2, 3);
     let four = _mm_set1_epi32(4);
@@ -305,7 +307,8 @@ pub(super) fn gather(d: &SoaData, r2: &[f64], t2: f64, out: &mut Inliers) -> usi
             _mm256_storeu_pd(oy.add(k), pack(_mm256_loadu_pd(py.add(j))));
             _mm256_storeu_pd(ou.add(k), pack(_mm256_loadu_pd(pu.add(j))));
             _mm256_storeu_pd(ov.add(k), pack(_mm256_loadu_pd(pv.add(j))));
-            _mm256_storeu_pd(ow.add(k), pack(r));
+            // lanes past the packed ones are overwritten by the next step or the padding
+            _mm256_storeu_pd(ow.add(k), if keep_r2 { pack(r) } else { ones });
             let shuf = _mm_loadu_si128(PACK32.as_ptr().add(m).cast());
             _mm_storeu_si128(oi.add(k).cast(), _mm_shuffle_epi8(rows, shuf));
             k += m.count_ones() as usize;
@@ -318,7 +321,7 @@ pub(super) fn gather(d: &SoaData, r2: &[f64], t2: f64, out: &mut Inliers) -> usi
         out.y[k] = y[i];
         out.u[k] = u[i];
         out.v[k] = v[i];
-        out.w[k] = r2[i];
+        out.w[k] = if keep_r2 { r2[i] } else { 1.0 };
         out.idx[k] = i as u32;
         k += usize::from(r2[i] < t2);
     }
