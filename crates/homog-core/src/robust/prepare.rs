@@ -53,13 +53,18 @@ pub(crate) fn load(
     d: &mut SoaData,
 ) -> Option<[Side; 2]> {
     let n = order.len();
+    // The centroids first, reading the input front to back: it checks finiteness and brings
+    // the input into this core's cache (hardware-prefetched) for the gather below, whose reads
+    // are scattered — a batch worker reads items another thread converted, and a scattered
+    // read of those misses to the other core every time.
+    let (cs, cd) = (centroid(src)?, centroid(dst)?);
     for c in [&mut d.x, &mut d.y, &mut d.u, &mut d.v] {
         c.resize(n, 0.0);
     }
     let (x, y, u, v) = (&mut d.x[..n], &mut d.y[..n], &mut d.u[..n], &mut d.v[..n]);
-    // One pass for all four columns, writing the rows in order and gathering the input (the
-    // caller has usually just written it, so it is in cache: measured faster than reading it
-    // front to back and scattering the rows, 1.3 against 2.3 µs at N = 1000).
+    // One pass for all four columns, writing the rows in order and gathering the (now cached)
+    // input: faster than reading it front to back and scattering the rows, 1.3 against 2.3 µs
+    // at N = 1000.
     let cols = x
         .iter_mut()
         .zip(y.iter_mut())
@@ -69,14 +74,36 @@ pub(crate) fn load(
         (*xk, *yk, *uk, *vk) = (p.x, p.y, q.x, q.y);
     }
     Some([
-        normalise_side(isa, &mut d.x, &mut d.y)?,
-        normalise_side(isa, &mut d.u, &mut d.v)?,
+        normalise_side(isa, &mut d.x, &mut d.y, cs)?,
+        normalise_side(isa, &mut d.u, &mut d.v, cd)?,
     ])
 }
 
+/// The centroid of `p` (two points per step in independent lanes); `None` when a sum is not
+/// finite.
+fn centroid(p: &[Point2]) -> Option<[f64; 2]> {
+    let mut acc = [0.0f64; 4];
+    let chunks = p.chunks_exact(2);
+    let tail = chunks.remainder();
+    for ch in chunks {
+        acc[0] += ch[0].x;
+        acc[1] += ch[0].y;
+        acc[2] += ch[1].x;
+        acc[3] += ch[1].y;
+    }
+    for q in tail {
+        acc[0] += q.x;
+        acc[1] += q.y;
+    }
+    let (sx, sy) = (acc[0] + acc[2], acc[1] + acc[3]);
+    let n = p.len() as f64;
+    (sx.is_finite() && sy.is_finite()).then(|| [sx / n, sy / n])
+}
+
 isa_dispatch! {
-    /// Hartley-normalise one side in place; `None` when a sum is not finite.
-    fn normalise_side(x: &mut [f64], y: &mut [f64]) -> Option<Side> => normalise_side_impl;
+    /// Hartley-normalise one side in place about its centroid `c`; `None` when a moment is not
+    /// finite.
+    fn normalise_side(x: &mut [f64], y: &mut [f64], c: [f64; 2]) -> Option<Side> => normalise_side_impl;
 }
 
 /// Width and height of the bounding box of `(u, v)`, by lane-wise compare-selects (the data
@@ -110,14 +137,9 @@ pub(crate) fn extent(u: &[f64], v: &[f64]) -> [f64; 2] {
 const L: usize = 4;
 
 #[inline(always)]
-fn normalise_side_impl<const FMA: bool>(x: &mut [f64], y: &mut [f64]) -> Option<Side> {
+fn normalise_side_impl<const FMA: bool>(x: &mut [f64], y: &mut [f64], c: [f64; 2]) -> Option<Side> {
     let n = x.len();
     let y = &mut y[..n];
-    let (sx, sy) = (lane_sum(x), lane_sum(y));
-    if !(sx.is_finite() && sy.is_finite()) {
-        return None;
-    }
-    let c = [sx / n as f64, sy / n as f64];
     // centre in place, with the scatter
     let split = n - n % L;
     let mut m = centre_lanes::<FMA>(&mut x[..split], &mut y[..split], c);
@@ -168,20 +190,6 @@ fn centre_lanes<const FMA: bool>(x: &mut [f64], y: &mut [f64], c: [f64; 2]) -> [
         }
     }
     [xx, xy, yy].map(|a| a.iter().sum::<f64>())
-}
-
-/// Sum in `L` independent lanes (vectorised).
-#[inline(always)]
-fn lane_sum(a: &[f64]) -> f64 {
-    let mut s = [0.0f64; L];
-    let chunks = a.chunks_exact(L);
-    let tail: f64 = chunks.remainder().iter().sum();
-    for ch in chunks {
-        for l in 0..L {
-            s[l] += ch[l];
-        }
-    }
-    s.iter().sum::<f64>() + tail
 }
 
 #[cfg(test)]
