@@ -348,6 +348,17 @@ pub(crate) fn cost_of<S: Scorer>(r2: &[f64], scorer: S) -> (f64, f64, usize) {
     (c, s, k as usize)
 }
 
+/// `n` deterministic, well-spread correspondences for the kernels' tests.
+#[cfg(test)]
+pub(crate) fn test_data(n: u32) -> SoaData {
+    SoaData {
+        x: (0..n).map(|i| (f64::from(i) * 0.37).sin()).collect(),
+        y: (0..n).map(|i| (f64::from(i) * 0.11).cos()).collect(),
+        u: (0..n).map(|i| (f64::from(i) * 0.23).sin() * 1.1).collect(),
+        v: (0..n).map(|i| (f64::from(i) * 0.05).cos() * 0.9).collect(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::scorer::MsacScorer;
@@ -355,13 +366,7 @@ mod tests {
 
     #[test]
     fn both_isas_agree() {
-        let n = 1000;
-        let d = SoaData {
-            x: (0..n).map(|i| (f64::from(i) * 0.37).sin()).collect(),
-            y: (0..n).map(|i| (f64::from(i) * 0.11).cos()).collect(),
-            u: (0..n).map(|i| (f64::from(i) * 0.23).sin() * 1.1).collect(),
-            v: (0..n).map(|i| (f64::from(i) * 0.05).cos() * 0.9).collect(),
-        };
+        let d = test_data(1000);
         let h = [1.0, 0.1, 0.02, -0.05, 0.95, 0.01, 0.01, 0.02, 1.0];
         let s = MsacScorer { threshold_sq: 0.01 };
         let buf = &mut [0.0; BLOCK];

@@ -463,15 +463,9 @@ mod block_tests {
     #[test]
     fn block_cholesky_solves_like_the_dense_factor() {
         let mut inl = Inliers::default();
-        let n = 37;
-        let d = SoaData {
-            x: (0..n).map(|i| (f64::from(i) * 0.37).sin()).collect(),
-            y: (0..n).map(|i| (f64::from(i) * 0.71).cos()).collect(),
-            u: (0..n).map(|i| (f64::from(i) * 0.23).sin() * 1.3).collect(),
-            v: (0..n).map(|i| (f64::from(i) * 0.05).cos() * 0.9).collect(),
-        };
+        let d = super::super::kernel::test_data(37);
         let s = super::super::scorer::MsacScorer { threshold_sq: 1.0 };
-        inl.gather(Isa::Baseline, &d, &vec![0.0; n as usize], s);
+        inl.gather(Isa::Baseline, &d, &[0.0; 37], s);
         let m = normal_matrix(Isa::Baseline, &inl);
         let b: [f64; 9] = std::array::from_fn(|i| 1.0 - 0.3 * i as f64);
         let dense = cholesky9_solve(&cholesky9(&m, 1e-9).unwrap(), &b);
