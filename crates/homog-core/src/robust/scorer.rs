@@ -14,9 +14,10 @@ pub trait Scorer: Copy + Send + Sync {
     fn cost(&self, r2: f64) -> f64;
     /// The squared inlier threshold `t²`.
     fn threshold_sq(&self) -> f64;
-    /// Whether [`Scorer::weight`] is 1 for every inlier (the default `weight`); a scorer that
-    /// overrides `weight` must set this to `false`.
-    const HARD: bool = true;
+    /// Whether [`Scorer::weight`] is 1 for every inlier (as the default `weight` is): the
+    /// compaction then stores 1 instead of computing each weight. No default, so that a
+    /// scorer with its own weights cannot inherit `true` by accident.
+    const HARD: bool;
     /// Weight of an inlier in the weighted polish (1 for hard scorers).
     #[inline(always)]
     fn weight(&self, r2: f64) -> f64 {
@@ -36,6 +37,7 @@ pub struct RansacScorer {
 }
 
 impl Scorer for RansacScorer {
+    const HARD: bool = true;
     #[inline(always)]
     fn cost(&self, r2: f64) -> f64 {
         if r2 < self.threshold_sq {
@@ -58,6 +60,7 @@ pub struct MsacScorer {
 }
 
 impl Scorer for MsacScorer {
+    const HARD: bool = true;
     #[inline(always)]
     fn cost(&self, r2: f64) -> f64 {
         // a plain select (one `vminpd`); NaN fails the comparison and costs t².
