@@ -52,16 +52,24 @@ fn accuracy_sweep_over_inlier_ratio_and_method() {
 
 #[test]
 fn lo_ransac_reaches_oracle_accuracy() {
-    // Mean over seeds: the per-seed ratio fluctuates by ±15 % because the oracle also uses the
-    // ~1 % of true inliers whose noise exceeds the threshold, which no robust method can see.
-    let (mut ours, mut best) = (0.0, 0.0);
-    for seed in 0..12 {
-        let p = Problem::generate(1000, 0.5, 1.0, seed);
-        let r = estimate_homography(&p.src, &p.dst, &RobustOptions::default()).unwrap();
-        ours += p.error_to_truth(&r.h);
-        best += oracle(&p);
+    // Mean over seeds (the per-seed ratio fluctuates by ±15 %); the bound is 1.05. The
+    // final LM fits the points within 2 × threshold, Tukey-weighted, so it also sees most of
+    // the ~1 % of true inliers whose noise exceeds the threshold: 1.039 / 1.041 here, where an
+    // LM on the hard inliers gave 1.065 / 1.103 (measured 2026-12-13).
+    for (n, seeds) in [(1000, 12), (5000, 6)] {
+        let (mut ours, mut best) = (0.0, 0.0);
+        for seed in 0..seeds {
+            let p = Problem::generate(n, 0.5, 1.0, seed);
+            let r = estimate_homography(&p.src, &p.dst, &RobustOptions::default()).unwrap();
+            ours += p.error_to_truth(&r.h);
+            best += oracle(&p);
+        }
+        assert!(
+            ours / best < 1.05,
+            "N = {n}: mean e_gt / oracle = {}",
+            ours / best
+        );
     }
-    assert!(ours / best < 1.10, "mean e_gt / oracle = {}", ours / best);
 }
 
 #[test]

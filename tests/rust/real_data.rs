@@ -88,6 +88,7 @@ fn homogr_seed_sweep() {
         .map_or(RobustMethod::default(), |m| m.parse().expect("method name"));
     let verbose = std::env::var_os("HOMOG_SWEEP_VERBOSE").is_some();
     let mut over = Vec::new();
+    let mut total_bad = 0;
     for p in &pairs {
         let mut errs: Vec<f64> = (0..24)
             .map(|seed| {
@@ -110,6 +111,7 @@ fn homogr_seed_sweep() {
             .collect();
         errs.sort_by(f64::total_cmp);
         let bad = errs.iter().filter(|e| **e > 5.0).count();
+        total_bad += bad;
         eprintln!(
             "{:>16}: median {:.3} worst {:.3} bad {bad}/24",
             p.name, errs[12], errs[23]
@@ -119,4 +121,9 @@ fn homogr_seed_sweep() {
         }
     }
     assert!(over.is_empty(), "median over 24 seeds above 5 px: {over:?}");
+    eprintln!("runs above 5 px: {total_bad} of {}", 24 * pairs.len());
+    // Measured 4 of 384 with the default method (10 before the Tukey-weighted LM polish).
+    if method == RobustMethod::default() {
+        assert!(total_bad <= 8, "{total_bad} runs above 5 px");
+    }
 }

@@ -149,17 +149,14 @@ fn solve(
     scramble(n, order);
     let (ts, td) = &prepare(src, dst, order, d)?;
     if let Some(q) = opts.quality {
-        // PROSAC draws by rank (best first): `ranked[r]` is the row of the match of rank r.
-        let mut row_of = vec![0usize; n];
-        for (k, &i) in order.iter().enumerate() {
-            row_of[i] = k;
-        }
+        // PROSAC draws by rank (best first): `ranked[r]` is the row of the match of rank r —
+        // the rows sorted by their match's quality, ties by input index.
         ranked.clear();
         ranked.extend(0..n);
-        ranked.sort_by(|&a, &b| q[b].total_cmp(&q[a]).then(a.cmp(&b)));
-        for r in ranked.iter_mut() {
-            *r = row_of[*r];
-        }
+        ranked.sort_by(|&a, &b| {
+            let (i, j) = (order[a], order[b]);
+            q[j].total_cmp(&q[i]).then(i.cmp(&j))
+        });
     }
     scratch.resize(d);
     let t_n = opts.threshold * td.scale;
@@ -224,9 +221,10 @@ impl Run<'_> {
                 inner: ProsacSampler::new(n, opts.seed),
                 rows: ranked,
             };
-            run(d, scorer, &mut sampler, cfg, scratch)
+            run(cfg.isa, d, scorer, &mut sampler, cfg, scratch)
         } else {
             run(
+                cfg.isa,
                 d,
                 scorer,
                 &mut UniformSampler::new(n, opts.seed),
@@ -298,13 +296,11 @@ impl Run<'_> {
                 // keep the polished model unless it loses more than 1 % of the inliers (points
                 // at the threshold come and go)
                 let count = scratch.inl.len;
-                std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
-                std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
+                scratch.swap_alt();
                 if scratch.eval_inliers(isa, &hl, d, scorer) >= count - count / 100 {
                     hn = hl;
                 } else {
-                    std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
-                    std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
+                    scratch.swap_alt(); // back to the DLT model's residuals and inliers
                 }
             }
         }

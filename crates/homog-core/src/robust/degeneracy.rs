@@ -53,8 +53,8 @@ fn tls_line(s: &[f64; 6]) -> Option<([f64; 2], [f64; 2], f64, f64)> {
     Some(([cx, cy], [-dy, dx], (half_tr - r).max(0.0), lmax))
 }
 
-/// The first line fit (centroid, normal, λmin, λmax) of the inliers' destination points: one
-/// pass, shared by the tests below.
+/// A line fit of the inliers' destination points: centroid, unit normal, and the scatter's
+/// eigenvalues (λmin, λmax) per point. The first fit is one pass, shared by both checks below.
 type Line = ([f64; 2], [f64; 2], f64, f64);
 
 /// The inliers' total-least-squares line (one pass).

@@ -4,7 +4,7 @@
 
 use super::degeneracy::{has_off_line_pair, OFF_LINE_FACTOR};
 use super::inliers::Inliers;
-use super::kernel::{score, score_into, Isa, Outcome, SoaData};
+use super::kernel::{isa_dispatch, score, score_into, Isa, Outcome, SoaData};
 use super::local_opt::{refit, LoScratch, LO_MAX_STEPS};
 use super::report::StopReason;
 use super::sampler::{Rng, Sampler};
@@ -96,37 +96,17 @@ struct Best {
     pass: Option<f64>,
 }
 
-/// Run the hypothesise-and-verify loop — compiled twice like the kernels, so that on AVX2
-/// machines the sampling and the minimal solver use the VEX encoding too.
-#[allow(unsafe_code)]
-pub(crate) fn run<S: Scorer, Smp: Sampler>(
-    d: &SoaData,
-    scorer: S,
-    sampler: &mut Smp,
-    cfg: &LoopConfig,
-    scratch: &mut LoScratch,
-) -> LoopResult {
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn avx2<S: Scorer, Smp: Sampler>(
-        d: &SoaData,
-        scorer: S,
-        sampler: &mut Smp,
-        cfg: &LoopConfig,
-        scratch: &mut LoScratch,
-    ) -> LoopResult {
-        run_impl(d, scorer, sampler, cfg, scratch)
-    }
-    match cfg.isa {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
-        Isa::Avx2Fma => unsafe { avx2(d, scorer, sampler, cfg, scratch) },
-        _ => run_impl(d, scorer, sampler, cfg, scratch),
-    }
+isa_dispatch! {
+    /// Run the hypothesise-and-verify loop — compiled twice like the kernels, so that on AVX2
+    /// machines the sampling and the minimal solver use the VEX encoding too.
+    pub(crate) fn run<S: Scorer, Smp: Sampler>(d: &SoaData, scorer: S, sampler: &mut Smp, cfg: &LoopConfig, scratch: &mut LoScratch) -> LoopResult
+        => run_impl;
 }
 
+/// The loop's body; `FMA` only selects the instantiation (its code is the same; the AVX2 one
+/// is compiled with those features).
 #[inline(always)]
-fn run_impl<S: Scorer, Smp: Sampler>(
+fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
     d: &SoaData,
     scorer: S,
     sampler: &mut Smp,

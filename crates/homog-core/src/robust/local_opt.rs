@@ -147,18 +147,13 @@ fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
     h.iter().all(|v| v.is_finite()).then_some(h)
 }
 
-/// Smallest eigenvector of the PSD normal matrix by inverse iteration warm-started at the
-/// current model: 2 solves with its block Cholesky factor ([`BlockCholesky`]), ≈ 8× cheaper
-/// than a full
-/// eigen-decomposition (FLOOR.md measured 3 steps to give the same H to 1e-13; from a warm
-/// start, with the DLT's null direction well separated, 2 reach the noise level on the
-/// synthetic and homogr data). `None` if the shifted matrix is not positive definite.
+/// Smallest eigenvector of a normal matrix from [`normal_matrix`] by inverse iteration
+/// warm-started at the current model: 2 solves with its block Cholesky factor
+/// ([`BlockCholesky`]), ≈ 8× cheaper than a full eigen-decomposition (FLOOR.md measured 3
+/// steps to give the same H to 1e-13; from a warm start, with the DLT's null direction well
+/// separated, 2 reach the noise level on the synthetic and homogr data). `None` if the shifted
+/// matrix is not positive definite.
 fn inverse_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
-    inverse_iteration_steps(m, warm, 2)
-}
-
-/// Inverse iteration with a given number of steps (`m` from [`normal_matrix`]).
-fn inverse_iteration_steps(m: &Matrix9, warm: &[f64; 9], steps: usize) -> Option<[f64; 9]> {
     let shift = 1e-13 * m.trace().max(f64::MIN_POSITIVE);
     let l = BlockCholesky::new(m, shift)?;
     let mut x = *warm;
@@ -176,7 +171,7 @@ fn inverse_iteration_steps(m: &Matrix9, warm: &[f64; 9], steps: usize) -> Option
     if !unit(&mut x) {
         return None;
     }
-    for _ in 0..steps {
+    for _ in 0..2 {
         x = l.solve(&x);
         if !unit(&mut x) {
             return None;
@@ -185,13 +180,19 @@ fn inverse_iteration_steps(m: &Matrix9, warm: &[f64; 9], steps: usize) -> Option
     Some(x)
 }
 
-/// Lower Cholesky factor of a 3×3 `a + shift·I` and the reciprocals of its diagonal.
+/// Lower Cholesky factor of the `N`×`N` symmetric matrix `a(r, c) + shift·I` (fixed size, fully
+/// unrollable: ≈ 3× faster than nalgebra's generic factorisation at N = 9), with the
+/// reciprocals of its diagonal — the solves multiply by them: a division's latency on each
+/// step of the substitution chains would dominate them. `None` if not positive definite.
 #[inline(always)]
-fn chol3(a: [[f64; 3]; 3], shift: f64) -> Option<([[f64; 3]; 3], [f64; 3])> {
-    let mut l = [[0.0f64; 3]; 3];
-    let mut inv = [0.0f64; 3];
-    for j in 0..3 {
-        let mut d = a[j][j] + shift;
+fn cholesky<const N: usize>(
+    a: impl Fn(usize, usize) -> f64,
+    shift: f64,
+) -> Option<([[f64; N]; N], [f64; N])> {
+    let mut l = [[0.0f64; N]; N];
+    let mut inv = [0.0f64; N];
+    for j in 0..N {
+        let mut d = a(j, j) + shift;
         for k in 0..j {
             d -= l[j][k] * l[j][k];
         }
@@ -201,8 +202,8 @@ fn chol3(a: [[f64; 3]; 3], shift: f64) -> Option<([[f64; 3]; 3], [f64; 3])> {
         let dj = d.sqrt();
         l[j][j] = dj;
         inv[j] = 1.0 / dj;
-        for i in j + 1..3 {
-            let mut v = a[i][j];
+        for i in j + 1..N {
+            let mut v = a(i, j);
             for k in 0..j {
                 v -= l[i][k] * l[j][k];
             }
@@ -250,7 +251,8 @@ impl BlockCholesky {
         let block = |r0: usize, c0: usize| -> [[f64; 3]; 3] {
             std::array::from_fn(|r| std::array::from_fn(|c| m[(r0 + r, c0 + c)]))
         };
-        let (l11, inv11) = chol3(block(0, 0), shift)?;
+        let s0 = block(0, 0);
+        let (l11, inv11) = cholesky::<3>(|r, c| s0[r][c], shift)?;
         let (a31, a32) = (block(6, 0), block(6, 3));
         // row i of L3k solves L11·zᵀ = (row i of A3k)ᵀ
         let l31: [[f64; 3]; 3] = std::array::from_fn(|i| fwd3(&l11, &inv11, a31[i]));
@@ -265,7 +267,7 @@ impl BlockCholesky {
                 v
             })
         });
-        let (l33, inv33) = chol3(schur, shift)?;
+        let (l33, inv33) = cholesky::<3>(|r, c| schur[r][c], shift)?;
         Some(BlockCholesky {
             l11,
             inv11,
@@ -300,34 +302,9 @@ impl BlockCholesky {
     }
 }
 
-/// Lower Cholesky factor of `m + shift·I` (fixed size, fully unrollable: ≈ 3× faster than the
-/// generic factorisation on this size), with the reciprocals of its diagonal (the solves
-/// multiply by them: a division's latency on each step of the substitution chains would
-/// dominate them); `None` if not positive definite.
+/// Lower Cholesky factor of `m + shift·I` (see [`cholesky`]).
 fn cholesky9(m: &Matrix9, shift: f64) -> Option<Cholesky9> {
-    let mut l = [[0.0f64; 9]; 9];
-    let mut inv = [0.0f64; 9];
-    for j in 0..9 {
-        let mut d = m[(j, j)] + shift;
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        if !(d > 0.0) {
-            return None;
-        }
-        let dj = d.sqrt();
-        let rj = 1.0 / dj;
-        l[j][j] = dj;
-        inv[j] = rj;
-        for i in j + 1..9 {
-            let mut v = m[(i, j)];
-            for k in 0..j {
-                v -= l[i][k] * l[j][k];
-            }
-            l[i][j] = v * rj;
-        }
-    }
-    Some(Cholesky9 { l, inv })
+    cholesky::<9>(|r, c| m[(r, c)], shift).map(|(l, inv)| Cholesky9 { l, inv })
 }
 
 /// A lower Cholesky factor and the reciprocals of its diagonal.
@@ -366,29 +343,6 @@ impl Cholesky9 {
         }
         out
     }
-}
-
-/// Solve `L Lᵀ x = b` (the reference the block factor is tested against).
-#[cfg(test)]
-fn cholesky9_solve(c: &Cholesky9, b: &[f64; 9]) -> [f64; 9] {
-    let (l, inv) = (&c.l, &c.inv);
-    let mut y = [0.0f64; 9];
-    for i in 0..9 {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= l[i][k] * y[k];
-        }
-        y[i] = v * inv[i];
-    }
-    let mut x = [0.0f64; 9];
-    for i in (0..9).rev() {
-        let mut v = y[i];
-        for k in i + 1..9 {
-            v -= l[k][i] * x[k];
-        }
-        x[i] = v * inv[i];
-    }
-    x
 }
 
 /// Scratch buffers of the loop, the LO and the polish, allocated once per thread.
@@ -443,6 +397,12 @@ impl LoScratch {
         residuals(isa, h, d, &mut self.r2);
     }
 
+    /// Exchange the current residuals and inliers with the alternate ones.
+    pub fn swap_alt(&mut self) {
+        std::mem::swap(&mut self.r2, &mut self.r2_alt);
+        std::mem::swap(&mut self.inl, &mut self.inl_alt);
+    }
+
     /// Residuals of `h` into `self.r2` and its inliers into `self.inl`; the inlier count.
     pub fn eval_inliers<S: Scorer>(
         &mut self,
@@ -457,30 +417,43 @@ impl LoScratch {
 }
 
 #[cfg(test)]
-mod block_tests {
+mod tests {
+    use super::super::scorer::MsacScorer;
     use super::*;
 
     #[test]
     fn block_cholesky_solves_like_the_dense_factor() {
         let mut inl = Inliers::default();
         let d = super::super::kernel::test_data(37);
-        let s = super::super::scorer::MsacScorer { threshold_sq: 1.0 };
-        inl.gather(Isa::Baseline, &d, &[0.0; 37], s);
+        inl.gather(
+            Isa::Baseline,
+            &d,
+            &[0.0; 37],
+            MsacScorer { threshold_sq: 1.0 },
+        );
         let m = normal_matrix(Isa::Baseline, &inl);
         let b: [f64; 9] = std::array::from_fn(|i| 1.0 - 0.3 * i as f64);
-        let dense = cholesky9_solve(&cholesky9(&m, 1e-9).unwrap(), &b);
-        let block = BlockCholesky::new(&m, 1e-9).unwrap().solve(&b);
+        let shift = 1e-9;
+        let dense = (m + Matrix9::identity() * shift)
+            .cholesky()
+            .unwrap()
+            .solve(&Vec9::from_column_slice(&b));
+        let block = BlockCholesky::new(&m, shift).unwrap().solve(&b);
         let scale = dense.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         for (p, q) in dense.iter().zip(&block) {
             assert!((p - q).abs() <= 1e-9 * scale, "{dense:?} vs {block:?}");
         }
+        // the dense fixed-size factor reproduces the matrix
+        let c = cholesky9(&m, shift).unwrap();
+        for r in 0..9 {
+            for col in 0..=r {
+                let llt: f64 = (0..9).map(|k| c.l[r][k] * c.l[col][k]).sum();
+                let want = m[(r, col)] + if r == col { shift } else { 0.0 };
+                assert!((llt - want).abs() <= 1e-12 * m.trace(), "{r},{col}");
+            }
+            assert!((c.inv[r] * c.l[r][r] - 1.0).abs() < 1e-15);
+        }
     }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::super::scorer::MsacScorer;
-    use super::*;
 
     #[test]
     fn spectrum_matches_the_full_decomposition() {

@@ -242,17 +242,35 @@ mod tests {
             MsacScorer { threshold_sq: 1.0 },
         );
         let start = [1.12, 0.04, 0.025, -0.02, 0.94, -0.012, 0.045, -0.018, 1.0];
-        for isa in [Isa::Baseline, Isa::detect()] {
+        // unit weights (hard inliers), then uneven ones (the Tukey-weighted polish): every sum
+        // carries the weight, so the gradient still matches the cost's differences
+        let mut weighted = inl.clone();
+        for (i, w) in weighted.w[..n as usize].iter_mut().enumerate() {
+            *w = 0.2 + 0.8 * ((i * 7 % 11) as f64 / 10.0);
+        }
+        let p0: [f64; 8] = std::array::from_fn(|i| start[i]);
+        let (a, b) = (
+            sums(Isa::Baseline, &weighted, &p0, false),
+            sums(Isa::detect(), &weighted, &p0, false),
+        );
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() <= 1e-12 * (1.0 + x.abs()), "{a:?} vs {b:?}");
+        }
+        let unit = sums(Isa::Baseline, &inl, &p0, false);
+        assert!((unit[SUMS - 1] - a[SUMS - 1]).abs() > 1e-3 * unit[SUMS - 1]);
+        for (isa, inl) in [Isa::Baseline, Isa::detect()]
+            .into_iter()
+            .flat_map(|isa| [(isa, &inl), (isa, &weighted)])
+        {
             // gradient = Jᵀr: compare with central differences of cost/2
             let p: [f64; 8] = std::array::from_fn(|i| start[i]);
-            let (_, g) = normal_equations(&sums(isa, &inl, &p, false));
+            let (_, g) = normal_equations(&sums(isa, inl, &p, false));
             for k in 0..8 {
                 let e = 1e-6;
                 let (mut a, mut b) = (p, p);
                 a[k] += e;
                 b[k] -= e;
-                let fd = (sums(isa, &inl, &a, true)[SUMS - 1]
-                    - sums(isa, &inl, &b, true)[SUMS - 1])
+                let fd = (sums(isa, inl, &a, true)[SUMS - 1] - sums(isa, inl, &b, true)[SUMS - 1])
                     / (4.0 * e);
                 assert!(
                     (fd - g[k]).abs() < 1e-6 * (1.0 + g[k].abs()),
@@ -260,7 +278,7 @@ mod tests {
                     g[k]
                 );
             }
-            let h = lm_forward(isa, &inl, &start, 6).unwrap();
+            let h = lm_forward(isa, inl, &start, 6).unwrap();
             for (a, b) in h.iter().zip(&truth) {
                 assert!((a - b).abs() < 1e-7, "{h:?}");
             }
