@@ -22,8 +22,12 @@ uniform outliers over the image plus a 100 px margin). Configs (N, outlier ratio
 
 Protocol: one process, single thread for every peer (cv2.setNumThreads(1); OMP/OPENBLAS/MKL threads = 1 set
 below, before numpy is imported). Calls are interleaved per call: for every problem and every repetition all
-peers are called round-robin, in an order rotated on each repetition, so slow phases of the (shared, noisy) host
-hit every peer alike. Each call is timed alone with time.perf_counter_ns (argument conversion inside the peer
+peers are called once, in a random order (seeded by problem and repetition), so slow phases of the (shared, noisy)
+host hit every peer alike and every peer follows every other about equally often. (A call runs slower right after
+another library's call, which evicts its code and data from the caches and retrains the branch predictors: see
+neighbour_effect.py. The order used to be a rotation of the fixed peer list, in which homog always followed
+PoseLib — the costliest neighbour — and USAC_MAGSAC always followed cv2 RANSAC, from its own library.) For homog
+the median time is also printed by the peer called just before it. Each call is timed alone with time.perf_counter_ns (argument conversion inside the peer
 included; result post-processing excluded). Times are medians over all calls of a config; ratios are to
 USAC_MAGSAC's median in the same config ("paired" = median over calls of the per-call ratio to the USAC_MAGSAC
 call on the same problem and repetition, less sensitive to slow phases).
@@ -240,6 +244,7 @@ def run_config(n, ratio, seeds, reps):
     excs = {nm: {} for nm in names}
     hinfo = {"iterations": [], "sample_draws": [], "lo_runs": [], "stop": {}, "num_inliers": []}
     pl_iters = []
+    after = {}                                  # homog's call times by the peer called just before
     orc = []
     k = len(PEERS)
     for s in seeds:
@@ -247,8 +252,9 @@ def run_config(n, ratio, seeds, reps):
         orc.append(e_gt(oracle(src, dst, is_in), Hgt, src, is_in))
         first = {}
         for r in range(reps):
-            order = [PEERS[(i + s + r) % k] for i in range(k)]
+            order = [PEERS[i] for i in np.random.default_rng([s, r]).permutation(k)]
             t_this = {}
+            prev = "(none)"
             for nm, call, post in order:
                 t0 = time.perf_counter_ns()
                 try:
@@ -259,6 +265,9 @@ def run_config(n, ratio, seeds, reps):
                 t1 = time.perf_counter_ns()
                 t_this[nm] = t1 - t0
                 times[nm].append(t1 - t0)
+                if nm == "homog":
+                    after.setdefault(prev, []).append(t1 - t0)
+                prev = nm
                 if exc is not None:
                     H, info = None, None
                     if r == 0:
@@ -284,7 +293,7 @@ def run_config(n, ratio, seeds, reps):
             for nm in names:
                 paired[nm].append(t_this[nm] / t_this[REF])
     return dict(times=times, paired=paired, err=err, orc=np.array(orc), nondet=nondet, excs=excs,
-                hinfo=hinfo, pl_iters=pl_iters)
+                hinfo=hinfo, pl_iters=pl_iters, after=after)
 
 
 def summarize(n, ratio, res, nseeds, reps, targets):
@@ -322,6 +331,10 @@ def summarize(n, ratio, res, nseeds, reps, targets):
               f"{np.median(res['paired'][nm]):9.3f} {me:10.4f} {mde:9.4f} {mo:8.4f} {rat:9.3f} "
               f"{fails:>3}/{len(e):<3}  {'; '.join(notes)}")
         rows[nm] = dict(med=med, ratio=med / ref_med, acc=rat, fails=fails)
+    aft = res["after"]
+    print("homog median µs by the peer called just before it (first = first of its round): " + ", ".join(
+        f"{'first' if p == '(none)' else p} {np.median(aft[p]) / 1e3:.1f} ({len(aft[p])} calls)"
+        for p in ["(none)"] + names if p in aft))
     h = rows["homog"]
     tt = TIME_TARGET[(n, ratio)]
     tag = f"(N={n}, {int(round(ratio * 100))}%)"

@@ -91,6 +91,21 @@ def test_inputs_are_not_modified(problem: Problem) -> None:
     assert np.array_equal(src, problem.src) and np.array_equal(dst, problem.dst)
 
 
+def test_arrays_read_in_place_are_released(problem: Problem) -> None:
+    # estimate_homography / find_homography read C-ordered float64 arrays without a copy
+    # (numpy's read-only borrow while they run); the arrays are writable again afterwards,
+    # also after an error, and the same array may be passed twice
+    src = problem.src.copy()
+    ref = homog.estimate_homography(src, problem.dst)
+    assert np.allclose(homog.estimate_homography(src, src).H, np.eye(3), atol=1e-9)
+    with pytest.raises(homog.DegenerateError):
+        homog.estimate_homography(src, np.zeros_like(src))
+    H, mask = homog.find_homography(src, problem.dst)
+    assert np.array_equal(H, ref.H) and mask.ravel().astype(bool).tolist() == ref.inliers.tolist()
+    src[0] += 1000.0  # writable again, and the next call reads the new values
+    assert not homog.estimate_homography(src, problem.dst).inliers[0]
+
+
 # --- solvers ------------------------------------------------------------------------------
 
 

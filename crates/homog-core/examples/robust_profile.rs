@@ -1,7 +1,10 @@
 //! Run `estimate_homography` repeatedly on one configuration, for a profiler:
 //!
 //! cargo build --release -p homog-core --features synth --example robust_profile
-//! valgrind --tool=callgrind target/release/examples/robust_profile 1000 0.5 20 [norefine]
+//! valgrind --tool=callgrind target/release/examples/robust_profile 1000 0.5 20 [norefine] [cold]
+//!
+//! `cold` sweeps 4 MB of memory between estimates (as another library's call would), so that a
+//! cache simulation (`--cache-sim=yes`) counts what one estimate brings back from memory.
 use homog_core::synth::Problem;
 use homog_core::{estimate_homography, RobustOptions};
 
@@ -21,9 +24,14 @@ fn main() {
     let problems: Vec<Problem> = (0..count)
         .map(|s| Problem::generate(n, ratio, 1.0, s))
         .collect();
+    let cold = args.iter().any(|a| a == "cold");
+    let mut sweep = vec![0u64; if cold { 1 << 19 } else { 0 }];
     let mut inliers = 0;
     for p in &problems {
+        for (i, w) in sweep.iter_mut().enumerate() {
+            *w = w.wrapping_add(i as u64);
+        }
         inliers += estimate_homography(&p.src, &p.dst, &opts).map_or(0, |r| r.num_inliers);
     }
-    println!("{inliers}");
+    println!("{inliers} {}", sweep.iter().fold(0u64, |a, &w| a ^ w));
 }

@@ -124,6 +124,49 @@ pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Point2>> {
     )
 }
 
+/// An `(N, 2)` or `(N, 1, 2)` point array borrowed in place when it is a C-contiguous, aligned
+/// float64 array (the common case: no copy), else converted like [`points`]. The borrow is
+/// numpy's read-only one: Rust code cannot take a writable view of it meanwhile.
+pub enum PointsArg<'py> {
+    /// The caller's array, read in place.
+    Borrowed(numpy::PyReadonlyArrayDyn<'py, f64>),
+    /// A converted copy.
+    Owned(Vec<Point2>),
+}
+
+impl<'py> PointsArg<'py> {
+    /// Read `obj` (named `name` in errors).
+    pub fn new(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Self> {
+        if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+            let shape_ok = matches!(a.shape(), [_, 2] | [_, 1, 2]);
+            if shape_ok && a.is_c_contiguous() && a.is_aligned() {
+                if let Ok(ro) = a.try_readonly() {
+                    let castable = ro
+                        .as_slice()
+                        .is_ok_and(|f| bytemuck::try_cast_slice::<f64, Point2>(f).is_ok());
+                    if castable {
+                        return Ok(PointsArg::Borrowed(ro));
+                    }
+                }
+            }
+        }
+        points(obj, name).map(PointsArg::Owned)
+    }
+
+    /// The points.
+    pub fn as_slice(&self) -> &[Point2] {
+        match self {
+            // `new` checked that both succeed
+            PointsArg::Borrowed(ro) => ro
+                .as_slice()
+                .ok()
+                .and_then(|f| bytemuck::try_cast_slice(f).ok())
+                .unwrap_or(&[]),
+            PointsArg::Owned(v) => v,
+        }
+    }
+}
+
 /// A `(rows, cols)` matrix, row-major.
 pub fn matrix(obj: &Bound<'_, PyAny>, name: &str, rows: usize, cols: usize) -> PyResult<Vec<f64>> {
     with_view2(

@@ -68,12 +68,54 @@ impl Problem {
     }
 
     fn solve(&self, base: &RobustOptions<'static>) -> homog_core::Result<RobustReport> {
-        let opts = RobustOptions {
-            quality: self.quality.as_deref(),
-            ..*base
-        };
-        homog_core::estimate_homography(&self.src, &self.dst, &opts)
+        solve(&self.src, &self.dst, self.quality.as_deref(), base)
     }
+}
+
+/// The arguments of one call, the point arrays read in place where possible (no copy: see
+/// [`convert::PointsArg`]).
+struct Call<'py> {
+    src: convert::PointsArg<'py>,
+    dst: convert::PointsArg<'py>,
+    quality: Option<Vec<f64>>,
+}
+
+impl<'py> Call<'py> {
+    fn new(
+        src: &Bound<'py, PyAny>,
+        dst: &Bound<'py, PyAny>,
+        quality: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Self> {
+        Ok(Call {
+            src: convert::PointsArg::new(src, "src")?,
+            dst: convert::PointsArg::new(dst, "dst")?,
+            quality: convert::optional_values(quality, "quality")?,
+        })
+    }
+
+    /// Solve with the GIL released.
+    fn solve(
+        &self,
+        py: Python<'_>,
+        base: &RobustOptions<'static>,
+    ) -> homog_core::Result<RobustReport> {
+        let (s, d, q) = (
+            self.src.as_slice(),
+            self.dst.as_slice(),
+            self.quality.as_deref(),
+        );
+        py.detach(|| solve(s, d, q, base))
+    }
+}
+
+fn solve(
+    src: &[Point2],
+    dst: &[Point2],
+    quality: Option<&[f64]>,
+    base: &RobustOptions<'static>,
+) -> homog_core::Result<RobustReport> {
+    let opts = RobustOptions { quality, ..*base };
+    homog_core::estimate_homography(src, dst, &opts)
 }
 
 /// Robustly estimate H with ``x_dst ~ H · x_src`` from correspondences with outliers.
@@ -155,7 +197,7 @@ pub fn estimate_homography(
     quality: Option<&Bound<'_, PyAny>>,
     refine: bool,
 ) -> PyResult<RobustResult> {
-    let problem = Problem::new(src, dst, quality)?;
+    let call = Call::new(src, dst, quality)?;
     let base = base_options(
         &method,
         threshold,
@@ -166,7 +208,7 @@ pub fn estimate_homography(
         seed,
         refine,
     )?;
-    let report = py.detach(|| problem.solve(&base)).map_err(to_py_err)?;
+    let report = call.solve(py, &base).map_err(to_py_err)?;
     Ok(report.into())
 }
 
@@ -227,7 +269,7 @@ pub fn find_homography<'py>(
     Option<Bound<'py, PyArray2<f64>>>,
     Option<Bound<'py, PyArray2<u8>>>,
 )> {
-    let problem = Problem::new(src, dst, quality)?;
+    let call = Call::new(src, dst, quality)?;
     let base = base_options(
         &method,
         threshold,
@@ -238,7 +280,7 @@ pub fn find_homography<'py>(
         seed,
         refine,
     )?;
-    match py.detach(|| problem.solve(&base)) {
+    match call.solve(py, &base) {
         Ok(report) => {
             let mask = Array2::from_shape_fn((report.inliers.len(), 1), |(i, _)| {
                 u8::from(report.inliers[i])

@@ -66,42 +66,78 @@ pub(crate) fn refit(isa: Isa, inl: &Inliers, warm: &[f64; 9]) -> Option<Refit> {
 }
 
 /// The three eigenvalues of a normal matrix the degeneracy verdict reads — the smallest, the
-/// second smallest and the largest (σ9², σ8², σ1² of the design matrix), clamped at 0 — by
-/// inverse iteration from `warm` (an estimate of the smallest eigenvector: the model), inverse
-/// iteration on the matrix deflated by it (through its explicit inverse), and power
-/// iteration: 1.6 against 2.8 µs for nalgebra's full decomposition (N = 1000 inliers, this
-/// machine), to which it falls back when a Cholesky factorisation fails. The smallest is
-/// exact to rounding (the model is its eigenvector); the other two are Rayleigh quotients,
-/// within ~1 % of the true values even when their neighbours are as close as 80–90 % of them.
+/// second smallest and the largest (σ9², σ8², σ1² of the design matrix), clamped at 0 — from
+/// one block Cholesky factor ([`BlockCholesky`]): inverse iteration from `warm` (an estimate
+/// of the smallest eigenvector: the model) gives the smallest; inverse iteration kept
+/// orthogonal to it, the second smallest; power iteration, interleaved with it (independent
+/// chains overlap in the pipeline), the largest. Falls back to nalgebra's full decomposition
+/// when the factorisation fails. The smallest is exact to rounding (the model is its
+/// eigenvector); the other two are Rayleigh quotients, within ~1 % of the true values even
+/// when their neighbours are as close as 80–90 % of them. Compact on purpose (a dense 9×9
+/// factor and inverse, unrolled, were 15 KB of code run once per estimate: cold in the
+/// instruction cache when another library ran in between).
 pub(crate) fn spectrum(m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
-    let full = || full_spectrum(m);
-    let rayleigh = |x: &Vec9| (x.transpose() * m * x)[(0, 0)] / x.norm_squared();
-    let Some(h) = inverse_iteration(m, warm) else {
-        return full();
-    };
-    let h = Vec9::from_column_slice(&h);
-    let tr = m.trace().max(f64::MIN_POSITIVE);
-    // h's eigenvalue moves above every other: the smallest of the rest becomes the smallest
-    let deflated = m + h * h.transpose() * tr;
-    let shift = 1e-13 * deflated.trace().max(f64::MIN_POSITIVE);
-    let Some(inv) = cholesky9(&deflated, shift).map(|c| c.inverse()) else {
-        return full();
-    };
-    // inverse iteration through the explicit inverse: a dense product per step (independent
-    // dot products) instead of two substitution chains
-    let start: [f64; 9] = std::array::from_fn(|i| 1.0 + 0.1 * i as f64);
-    let Some(h8) = power_iteration(&inv, start, 12) else {
-        return full();
-    };
+    spectrum_by_iteration(m, warm).unwrap_or_else(|| full_spectrum(m))
+}
+
+/// Steps of the iterations for the second smallest and the largest eigenvalue.
+const SPECTRUM_STEPS: usize = 20;
+
+/// See [`spectrum`]; `None` when a factorisation fails or a vector vanishes.
+fn spectrum_by_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 3]> {
     let rows: [[f64; 9]; 9] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
-    let Some(x) = power_iteration(&rows, [1.0; 9], 20) else {
-        return full();
+    let l = BlockCholesky::new(m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
+    let h = inverse_steps(&l, *warm, INVERSE_STEPS)?;
+    let orthogonal = |x: &mut [f64; 9]| {
+        let c = dot9(x, &h);
+        for (v, hv) in x.iter_mut().zip(&h) {
+            *v -= c * hv;
+        }
     };
-    [
-        rayleigh(&h).max(0.0),
-        rayleigh(&Vec9::from_column_slice(&h8)).max(0.0),
-        rayleigh(&Vec9::from_column_slice(&x)).max(0.0),
-    ]
+    let mut x8: [f64; 9] = std::array::from_fn(|i| 1.0 + 0.1 * i as f64);
+    let mut x1 = [1.0f64; 9];
+    for step in 0..SPECTRUM_STEPS {
+        orthogonal(&mut x8);
+        x8 = l.solve(&x8);
+        x1 = matvec9(&rows, &x1);
+        // normalised every 4 steps (no overflow: M's eigenvalues are within 1e±13 of its trace)
+        if step % 4 == 3 {
+            unit9(&mut x8)?;
+            unit9(&mut x1)?;
+        }
+    }
+    orthogonal(&mut x8);
+    let rayleigh = |x: &[f64; 9]| (dot9(x, &matvec9(&rows, x)) / dot9(x, x)).max(0.0);
+    Some([rayleigh(&h), rayleigh(&x8), rayleigh(&x1)])
+}
+
+/// `A·x` for a 9×9 `A` as rows (out of line: one copy of the unrolled product).
+#[inline(never)]
+fn matvec9(a: &[[f64; 9]; 9], x: &[f64; 9]) -> [f64; 9] {
+    std::array::from_fn(|r| dot9(&a[r], x))
+}
+
+/// Dot product, three partial sums.
+#[inline(always)]
+fn dot9(a: &[f64; 9], b: &[f64; 9]) -> f64 {
+    let mut acc = [0.0f64; 3];
+    for c in 0..9 {
+        acc[c % 3] += a[c] * b[c];
+    }
+    (acc[0] + acc[1]) + acc[2]
+}
+
+/// Scale `x` to unit length; `None` if it vanished or overflowed.
+fn unit9(x: &mut [f64; 9]) -> Option<()> {
+    let nrm = dot9(x, x).sqrt();
+    if !(nrm > 0.0 && nrm.is_finite()) {
+        return None;
+    }
+    let inv = 1.0 / nrm;
+    for v in x.iter_mut() {
+        *v *= inv;
+    }
+    Some(())
 }
 
 /// [`spectrum`] by the full decomposition (the fallback: cold, out of line).
@@ -113,30 +149,6 @@ fn full_spectrum(m: &Matrix9) -> [f64; 3] {
     e.sort_by(f64::total_cmp);
     [e[0], e[1], e[8]]
 }
-
-/// `steps` normalised products `x ← A·x` (A symmetric, as rows); `None` if `x` vanishes or
-/// overflows.
-fn power_iteration(a: &[[f64; 9]; 9], mut x: [f64; 9], steps: usize) -> Option<[f64; 9]> {
-    for _ in 0..steps {
-        let y: [f64; 9] = std::array::from_fn(|r| {
-            let mut acc = [0.0f64; 3];
-            for c in 0..9 {
-                acc[c % 3] += a[r][c] * x[c];
-            }
-            (acc[0] + acc[1]) + acc[2]
-        });
-        let nrm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if !(nrm > 0.0 && nrm.is_finite()) {
-            return None;
-        }
-        let inv = 1.0 / nrm;
-        x = y.map(|v| v * inv);
-    }
-    Some(x)
-}
-
-/// 9-vector.
-type Vec9 = nalgebra::SVector<f64, 9>;
 
 #[cold]
 #[inline(never)]
@@ -154,34 +166,25 @@ fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
 /// separated, 2 reach the noise level on the synthetic and homogr data). `None` if the shifted
 /// matrix is not positive definite.
 fn inverse_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
-    let shift = 1e-13 * m.trace().max(f64::MIN_POSITIVE);
-    let l = BlockCholesky::new(m, shift)?;
-    let mut x = *warm;
-    let unit = |x: &mut [f64; 9]| {
-        let nrm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if !(nrm > 0.0 && nrm.is_finite()) {
-            return false;
-        }
-        let inv = 1.0 / nrm;
-        for v in x.iter_mut() {
-            *v *= inv;
-        }
-        true
-    };
-    if !unit(&mut x) {
-        return None;
-    }
-    for _ in 0..2 {
+    let l = BlockCholesky::new(m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
+    inverse_steps(&l, *warm, INVERSE_STEPS)
+}
+
+/// Solves per inverse iteration.
+const INVERSE_STEPS: usize = 2;
+
+/// `steps` normalised solves `x ← (L Lᵀ)⁻¹ x` from `x`; `None` if `x` vanishes or overflows.
+fn inverse_steps(l: &BlockCholesky, mut x: [f64; 9], steps: usize) -> Option<[f64; 9]> {
+    unit9(&mut x)?;
+    for _ in 0..steps {
         x = l.solve(&x);
-        if !unit(&mut x) {
-            return None;
-        }
+        unit9(&mut x)?;
     }
     Some(x)
 }
 
 /// Lower Cholesky factor of the `N`×`N` symmetric matrix `a(r, c) + shift·I` (fixed size, fully
-/// unrollable: ≈ 3× faster than nalgebra's generic factorisation at N = 9), with the
+/// unrolled: the blocks of [`BlockCholesky`]), with the
 /// reciprocals of its diagonal — the solves multiply by them: a division's latency on each
 /// step of the substitution chains would dominate them. `None` if not positive definite.
 #[inline(always)]
@@ -302,49 +305,6 @@ impl BlockCholesky {
     }
 }
 
-/// Lower Cholesky factor of `m + shift·I` (see [`cholesky`]).
-fn cholesky9(m: &Matrix9, shift: f64) -> Option<Cholesky9> {
-    cholesky::<9>(|r, c| m[(r, c)], shift).map(|(l, inv)| Cholesky9 { l, inv })
-}
-
-/// A lower Cholesky factor and the reciprocals of its diagonal.
-struct Cholesky9 {
-    l: [[f64; 9]; 9],
-    inv: [f64; 9],
-}
-
-impl Cholesky9 {
-    /// The inverse of the factored matrix, `L⁻ᵀ L⁻¹` (symmetric, as rows).
-    fn inverse(&self) -> [[f64; 9]; 9] {
-        let (l, inv) = (&self.l, &self.inv);
-        // row i of W = L⁻¹ (lower triangular), by forward substitution on the identity
-        let mut w = [[0.0f64; 9]; 9];
-        for i in 0..9 {
-            w[i][i] = inv[i];
-            for j in 0..i {
-                let mut v = 0.0;
-                for k in j..i {
-                    v -= l[i][k] * w[k][j];
-                }
-                w[i][j] = v * inv[i];
-            }
-        }
-        // (WᵀW)[r][c] = Σ_{k ≥ max(r, c)} w[k][r]·w[k][c]
-        let mut out = [[0.0f64; 9]; 9];
-        for r in 0..9 {
-            for c in r..9 {
-                let mut v = 0.0;
-                for row in w.iter().skip(c) {
-                    v += row[r] * row[c];
-                }
-                out[r][c] = v;
-                out[c][r] = v;
-            }
-        }
-        out
-    }
-}
-
 /// Scratch buffers of the loop, the LO and the polish, allocated once per thread.
 pub(crate) struct LoScratch {
     /// The scoring kernel's block buffer.
@@ -421,6 +381,8 @@ mod tests {
     use super::super::scorer::MsacScorer;
     use super::*;
 
+    type Vec9 = nalgebra::SVector<f64, 9>;
+
     #[test]
     fn block_cholesky_solves_like_the_dense_factor() {
         let mut inl = Inliers::default();
@@ -443,15 +405,15 @@ mod tests {
         for (p, q) in dense.iter().zip(&block) {
             assert!((p - q).abs() <= 1e-9 * scale, "{dense:?} vs {block:?}");
         }
-        // the dense fixed-size factor reproduces the matrix
-        let c = cholesky9(&m, shift).unwrap();
-        for r in 0..9 {
+        // the fixed-size factor reproduces the matrix (its leading 3×3 block)
+        let (l, inv) = cholesky::<3>(|r, c| m[(r, c)], shift).unwrap();
+        for r in 0..3 {
             for col in 0..=r {
-                let llt: f64 = (0..9).map(|k| c.l[r][k] * c.l[col][k]).sum();
+                let llt: f64 = (0..3).map(|k| l[r][k] * l[col][k]).sum();
                 let want = m[(r, col)] + if r == col { shift } else { 0.0 };
                 assert!((llt - want).abs() <= 1e-12 * m.trace(), "{r},{col}");
             }
-            assert!((c.inv[r] * c.l[r][r] - 1.0).abs() < 1e-15);
+            assert!((inv[r] * l[r][r] - 1.0).abs() < 1e-15);
         }
     }
 
