@@ -80,8 +80,9 @@ pub(crate) fn spectrum(m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
     spectrum_by_iteration(m, warm).unwrap_or_else(|| full_spectrum(m))
 }
 
-/// Steps of the iterations for the second smallest and the largest eigenvalue.
-const SPECTRUM_STEPS: usize = 20;
+/// Steps of the inverse iteration for the second smallest eigenvalue (solves with the factor)
+/// and of the power iteration for the largest (products with the matrix).
+const SPECTRUM_STEPS: [usize; 2] = [12, 20];
 
 /// See [`spectrum`]; `None` when a factorisation fails or a vector vanishes.
 fn spectrum_by_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 3]> {
@@ -96,9 +97,11 @@ fn spectrum_by_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 3]> {
     };
     let mut x8: [f64; 9] = std::array::from_fn(|i| 1.0 + 0.1 * i as f64);
     let mut x1 = [1.0f64; 9];
-    for step in 0..SPECTRUM_STEPS {
-        orthogonal(&mut x8);
-        x8 = l.solve(&x8);
+    for step in 0..SPECTRUM_STEPS[1] {
+        if step < SPECTRUM_STEPS[0] {
+            orthogonal(&mut x8);
+            x8 = l.solve(&x8);
+        }
         x1 = matvec9(&rows, &x1);
         // normalised every 4 steps (no overflow: M's eigenvalues are within 1e±13 of its trace)
         if step % 4 == 3 {
