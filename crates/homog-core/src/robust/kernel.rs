@@ -173,20 +173,33 @@ fn residuals_impl<const FMA: bool>(
 /// LLVM may not reorder, so the block is summed in `LANES` independent accumulators.
 const LANES: usize = 8;
 
+/// The cost and the inlier count of a block of squared residuals. On the baseline path the
+/// count is kept in f64 lanes (exact below 2⁵³): integer lanes from a float compare were
+/// extracted to eight scalar adds there (SSE2 has no 64-bit lane compare), 1.60 → 1.42 µs per
+/// N = 1000 score; on the AVX2 path integer lanes are faster (0.60 against 0.64 µs).
 #[inline(always)]
-fn block_cost<S: Scorer>(buf: &[f64], scorer: S, t2: f64) -> (f64, usize) {
+fn block_cost<S: Scorer, const FMA: bool>(buf: &[f64], scorer: S, t2: f64) -> (f64, usize) {
     let mut acc = [0.0f64; LANES];
     let mut cnt = [0u64; LANES];
+    let mut cnt_f = [0.0f64; LANES];
     let chunks = buf.chunks_exact(LANES);
     let tail = chunks.remainder();
     for ch in chunks {
         for l in 0..LANES {
             acc[l] += scorer.cost(ch[l]);
-            cnt[l] += u64::from(ch[l] < t2);
+            if FMA {
+                cnt[l] += u64::from(ch[l] < t2);
+            } else {
+                cnt_f[l] += if ch[l] < t2 { 1.0 } else { 0.0 };
+            }
         }
     }
     let mut c: f64 = acc.iter().sum();
-    let mut k: u64 = cnt.iter().sum();
+    let mut k = if FMA {
+        cnt.iter().sum::<u64>()
+    } else {
+        cnt_f.iter().sum::<f64>() as u64
+    };
     for &r2 in tail {
         c += scorer.cost(r2);
         k += u64::from(r2 < t2);
@@ -227,7 +240,7 @@ fn score_impl<S: Scorer, const FMA: bool>(
         if let Some(o) = out.as_deref_mut() {
             o[start..end].copy_from_slice(&buf[..len_now]);
         }
-        let (c, k) = block_cost(&buf[..len_now], scorer, t2);
+        let (c, k) = block_cost::<S, FMA>(&buf[..len_now], scorer, t2);
         cost += c;
         inliers += k;
         if let Some(s) = sprt {
