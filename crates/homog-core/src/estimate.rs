@@ -310,10 +310,7 @@ impl Run<'_> {
         .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
         // Inlier mask (input order), score (normalised frame, as the loop scored) and RMS
         // (pixels) of the final model, whose residuals are in `scratch.r2`.
-        let mut inliers = vec![false; n];
-        for &k in scratch.inl.rows() {
-            inliers[order[k as usize]] = true;
-        }
+        let inliers = scratch.inl.input_mask(order);
         let num_inliers = scratch.inl.len;
         let (score, ss, _) = cost_of(&scratch.r2, scorer);
         let rms = (ss / (2 * num_inliers.max(1)) as f64).sqrt() / td.scale;

@@ -20,8 +20,13 @@ pub(crate) struct Inliers {
     pub v: Vec<f64>,
     /// The scorer's weight of each inlier (> 0); 0 in the padding.
     pub w: Vec<f64>,
-    /// Row of each inlier in the (sorted) data.
-    pub idx: Vec<u32>,
+    /// Which rows of the data are inliers: bit `i % 4` of byte `i / 4` for row `i` (one byte
+    /// per 4 rows, as the compaction's 4-row steps produce them: a 16-byte index store per
+    /// step was the compaction's most expensive one, and only the polish's convergence test
+    /// and the final mask read it).
+    pub mask: Vec<u8>,
+    /// Number of rows of the data the mask covers.
+    pub rows_n: usize,
     /// Number of inliers (the arrays hold `len` rounded up to [`PAD`]).
     pub len: usize,
 }
@@ -34,12 +39,19 @@ impl Inliers {
         for a in self.columns() {
             a.resize(n + PAD, 0.0);
         }
-        self.idx.resize(n + PAD, 0);
+        self.mask.resize(n.div_ceil(4), 0);
+        self.rows_n = n;
         #[cfg(target_arch = "x86_64")]
         if isa == Isa::Avx2Fma {
             // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
             #[allow(unsafe_code)]
-            let k = unsafe { simd::gather(d, r2, scorer.threshold_sq(), self, !S::HARD) };
+            let k = unsafe {
+                if S::HARD {
+                    simd::gather::<true>(d, r2, scorer.threshold_sq(), self)
+                } else {
+                    simd::gather::<false>(d, r2, scorer.threshold_sq(), self)
+                }
+            };
             if !S::HARD {
                 for w in &mut self.w[..k] {
                     *w = scorer.weight(*w); // the kernel left r² there
@@ -49,24 +61,28 @@ impl Inliers {
         }
         let _ = isa;
         let (x, y, u, v, r2) = (&d.x[..n], &d.y[..n], &d.u[..n], &d.v[..n], &r2[..n]);
-        let (ox, oy, ou, ov, ow, oi) = (
+        let (ox, oy, ou, ov, ow) = (
             &mut self.x[..n + PAD],
             &mut self.y[..n + PAD],
             &mut self.u[..n + PAD],
             &mut self.v[..n + PAD],
             &mut self.w[..n + PAD],
-            &mut self.idx[..n + PAD],
         );
         let mut k = 0usize;
-        for i in 0..n {
-            let w = scorer.weight(r2[i]);
-            ox[k] = x[i];
-            oy[k] = y[i];
-            ou[k] = u[i];
-            ov[k] = v[i];
-            ow[k] = w;
-            oi[k] = i as u32;
-            k += usize::from(w > 0.0);
+        for (b, byte) in self.mask.iter_mut().enumerate() {
+            let mut m = 0u8;
+            for i in 4 * b..(4 * b + 4).min(n) {
+                let w = scorer.weight(r2[i]);
+                ox[k] = x[i];
+                oy[k] = y[i];
+                ou[k] = u[i];
+                ov[k] = v[i];
+                ow[k] = w;
+                let ok = w > 0.0;
+                m |= u8::from(ok) << (i - 4 * b);
+                k += usize::from(ok);
+            }
+            *byte = m;
         }
         self.finish(k)
     }
@@ -92,14 +108,32 @@ impl Inliers {
         k
     }
 
-    /// Rows of the inliers (in the sorted data).
-    pub fn rows(&self) -> &[u32] {
-        &self.idx[..self.len]
+    /// Rows of the inliers (in the sorted data), in order.
+    #[cfg(test)]
+    pub fn rows(&self) -> impl Iterator<Item = usize> + '_ {
+        let bytes = &self.mask[..self.rows_n.div_ceil(4)];
+        bytes.iter().enumerate().flat_map(|(b, &m)| {
+            (0..4)
+                .filter(move |i| m & (1 << i) != 0)
+                .map(move |i| 4 * b + i)
+        })
+    }
+
+    /// The inlier mask in input order, where row `k` holds input `order[k]` (branch-free:
+    /// one store per row).
+    pub fn input_mask(&self, order: &[usize]) -> Vec<bool> {
+        let n = self.rows_n;
+        let mut out = vec![false; n];
+        for (k, &i) in order[..n].iter().enumerate() {
+            out[i] = (self.mask[k / 4] >> (k % 4)) & 1 != 0;
+        }
+        out
     }
 
     /// Whether both hold the same rows.
     pub fn same_rows(&self, other: &Inliers) -> bool {
-        self.rows() == other.rows()
+        let nb = self.rows_n.div_ceil(4);
+        self.rows_n == other.rows_n && self.mask[..nb] == other.mask[..nb]
     }
 
     /// The arrays up to the padding.
@@ -232,7 +266,10 @@ mod tests {
             s.gather(Isa::detect(), &d, &r2, MsacScorer { threshold_sq: 1.0 }),
             4
         );
-        assert_eq!(s.rows(), &[0, 3, 6, 9]);
+        assert_eq!(s.rows().collect::<Vec<_>>(), [0, 3, 6, 9]);
+        let order: Vec<usize> = (0..n as usize).rev().collect();
+        let want: Vec<bool> = (0..n).map(|i| (n - 1 - i) % 3 == 0).collect();
+        assert_eq!(s.input_mask(&order), want);
         assert_eq!(&s.u[..4], &[0.0, 9.0, 18.0, 27.0]);
         // moments equal the direct sums, on both kernels
         for isa in [Isa::Baseline, Isa::detect()] {
@@ -276,7 +313,8 @@ mod tests {
             let ka = a.gather(Isa::Baseline, &d, &r2, sc);
             let kb = b.gather(Isa::detect(), &d, &r2, sc);
             assert_eq!(ka, kb);
-            assert_eq!(a.rows(), b.rows());
+            assert_eq!(a.rows().collect::<Vec<_>>(), b.rows().collect::<Vec<_>>());
+            assert!(a.same_rows(&b));
             let p = a.padded();
             assert_eq!(&a.w[..p], &b.w[..p]);
             assert_eq!(&a.u[..p], &b.u[..p]);

@@ -14,9 +14,7 @@ use std::arch::x86_64::{
     __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_castpd_si256,
     _mm256_castsi256_pd, _mm256_cmp_pd, _mm256_div_pd, _mm256_fmadd_pd, _mm256_loadu_pd,
     _mm256_loadu_si256, _mm256_movemask_pd, _mm256_mul_pd, _mm256_permutevar8x32_epi32,
-    _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm_add_epi32,
-    _mm_loadu_si128, _mm_set1_epi32, _mm_setr_epi32, _mm_shuffle_epi8, _mm_storeu_si128,
-    _CMP_LE_OQ, _CMP_LT_OQ,
+    _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd, _CMP_LE_OQ, _CMP_LT_OQ,
 };
 
 use super::inliers::{Inliers, PAD};
@@ -244,62 +242,44 @@ const PACK64: [[i32; 8]; 16] = {
     t
 };
 
-/// For each 4-bit mask, the byte shuffle that packs the selected 32-bit lanes of a 128-bit
-/// register first.
-const PACK32: [[u8; 16]; 16] = {
-    let mut t = [[0x80u8; 16]; 16];
-    let mut m = 0;
-    while m < 16 {
-        let mut k = 0usize;
-        let mut i = 0usize;
-        while i < 4 {
-            if m & (1 << i) != 0 {
-                let mut b = 0usize;
-                while b < 4 {
-                    t[m][4 * k + b] = (4 * i + b) as u8;
-                    b += 1;
-                }
-                k += 1;
-            }
-            i += 1;
-        }
-        m += 1;
-    }
-    t
-};
-
 /// Compaction of the rows with `r2 < t2` into `out` (`x, y, u, v` and, in `out.w`, their
-/// `r2` — the caller turns it into weights — or, without `keep_r2`, the hard weight 1), 4 rows
-/// per step by table-driven permutes. `out`'s arrays must hold `n + PAD` entries. Returns the
-/// number of inliers.
+/// `r2` — the caller turns it into weights — or, with `HARD`, the weight 1; `out.mask` gets
+/// the inlier bits, four rows per byte), 4 rows per step by table-driven permutes. `out`'s
+/// arrays must hold `n + PAD` entries and its mask `n.div_ceil(4)`. Returns the number of
+/// inliers.
 #[target_feature(enable = "avx2,fma")]
-pub(super) fn gather(d: &SoaData, r2: &[f64], t2: f64, out: &mut Inliers, keep_r2: bool) -> usize {
+pub(super) fn gather<const HARD: bool>(
+    d: &SoaData,
+    r2: &[f64],
+    t2: f64,
+    out: &mut Inliers,
+) -> usize {
     let n = d.len();
     let n4 = n / 4 * 4;
     let (x, y, u, v, r2) = (&d.x[..n], &d.y[..n], &d.u[..n], &d.v[..n], &r2[..n]);
-    assert!(out.x.len() >= n + PAD && out.idx.len() >= n + PAD);
+    assert!(out.x.len() >= n + PAD && out.mask.len() >= n.div_ceil(4));
     let t2v = _mm256_set1_pd(t2);
     let ones = _mm256_set1_pd(1.0);
     let mut k = 0usize;
-    let mut rows = _mm_setr_epi32(0, 1, 2, 3);
-    let four = _mm_set1_epi32(4);
     let (px, py, pu, pv, pr) = (x.as_ptr(), y.as_ptr(), u.as_ptr(), v.as_ptr(), r2.as_ptr());
-    let (ox, oy, ou, ov, ow, oi) = (
+    let (ox, oy, ou, ov, ow, om) = (
         out.x.as_mut_ptr(),
         out.y.as_mut_ptr(),
         out.u.as_mut_ptr(),
         out.v.as_mut_ptr(),
         out.w.as_mut_ptr(),
-        out.idx.as_mut_ptr(),
+        out.mask.as_mut_ptr(),
     );
+    let table = PACK64.as_ptr();
     let mut j = 0;
     while j < n4 {
         // SAFETY: `j + 4 ≤ n4 ≤ n` for the loads; the stores write 4 lanes at `k ≤ j`, inside
-        // the `n + PAD` entries of every output array (asserted above); the tables have 16 rows.
+        // the `n + PAD` entries of every output array, and one mask byte at `j / 4 <
+        // n.div_ceil(4)` (asserted above); the table has 16 rows.
         unsafe {
             let r = _mm256_loadu_pd(pr.add(j));
             let m = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r, t2v)) as usize;
-            let perm = _mm256_loadu_si256(PACK64.as_ptr().add(m).cast());
+            let perm = _mm256_loadu_si256(table.add(m).cast());
             let pack = |a: __m256d| {
                 _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(a), perm))
             };
@@ -308,22 +288,25 @@ pub(super) fn gather(d: &SoaData, r2: &[f64], t2: f64, out: &mut Inliers, keep_r
             _mm256_storeu_pd(ou.add(k), pack(_mm256_loadu_pd(pu.add(j))));
             _mm256_storeu_pd(ov.add(k), pack(_mm256_loadu_pd(pv.add(j))));
             // lanes past the packed ones are overwritten by the next step or the padding
-            _mm256_storeu_pd(ow.add(k), if keep_r2 { pack(r) } else { ones });
-            let shuf = _mm_loadu_si128(PACK32.as_ptr().add(m).cast());
-            _mm_storeu_si128(oi.add(k).cast(), _mm_shuffle_epi8(rows, shuf));
+            _mm256_storeu_pd(ow.add(k), if HARD { ones } else { pack(r) });
+            *om.add(j / 4) = m as u8;
             k += m.count_ones() as usize;
         }
-        rows = _mm_add_epi32(rows, four);
         j += 4;
     }
-    for i in n4..n {
-        out.x[k] = x[i];
-        out.y[k] = y[i];
-        out.u[k] = u[i];
-        out.v[k] = v[i];
-        out.w[k] = if keep_r2 { r2[i] } else { 1.0 };
-        out.idx[k] = i as u32;
-        k += usize::from(r2[i] < t2);
+    if n4 < n {
+        let mut m = 0u8;
+        for i in n4..n {
+            out.x[k] = x[i];
+            out.y[k] = y[i];
+            out.u[k] = u[i];
+            out.v[k] = v[i];
+            out.w[k] = if HARD { 1.0 } else { r2[i] };
+            let ok = r2[i] < t2;
+            m |= u8::from(ok) << (i - n4);
+            k += usize::from(ok);
+        }
+        out.mask[n4 / 4] = m;
     }
     k
 }
