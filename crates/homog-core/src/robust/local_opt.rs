@@ -219,36 +219,49 @@ fn cholesky<const N: usize>(
     Some((l, inv))
 }
 
-/// `L⁻¹ b` for a 3×3 lower factor with reciprocal diagonal `inv`.
+/// `(L Lᵀ)⁻¹` for a 3×3 lower factor `L` with reciprocal diagonal `inv`, from `W = L⁻¹`
+/// (lower triangular, in closed form), as `Wᵀ W`.
 #[inline(always)]
-fn fwd3(l: &[[f64; 3]; 3], inv: &[f64; 3], b: [f64; 3]) -> [f64; 3] {
-    let y0 = b[0] * inv[0];
-    let y1 = (b[1] - l[1][0] * y0) * inv[1];
-    let y2 = (b[2] - l[2][0] * y0 - l[2][1] * y1) * inv[2];
-    [y0, y1, y2]
+fn inverse_from_factor(l: &[[f64; 3]; 3], inv: &[f64; 3]) -> [[f64; 3]; 3] {
+    let w10 = -l[1][0] * inv[0] * inv[1];
+    let w21 = -l[2][1] * inv[1] * inv[2];
+    let w20 = -(l[2][0] * inv[0] + l[2][1] * w10) * inv[2];
+    let w = [[inv[0], 0.0, 0.0], [w10, inv[1], 0.0], [w20, w21, inv[2]]];
+    // (WᵀW)[r][c] = Σ_k w[k][r]·w[k][c], k ≥ max(r, c)
+    std::array::from_fn(|r| std::array::from_fn(|c| (r.max(c)..3).map(|k| w[k][r] * w[k][c]).sum()))
 }
 
-/// `L⁻ᵀ b` for a 3×3 lower factor with reciprocal diagonal `inv`.
+/// `a·b` for 3×3 matrices.
 #[inline(always)]
-fn bwd3(l: &[[f64; 3]; 3], inv: &[f64; 3], b: [f64; 3]) -> [f64; 3] {
-    let x2 = b[2] * inv[2];
-    let x1 = (b[1] - l[2][1] * x2) * inv[1];
-    let x0 = (b[0] - l[1][0] * x1 - l[2][0] * x2) * inv[0];
-    [x0, x1, x2]
+fn mul3(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|k| a[r][k] * b[k][c]).sum()))
 }
 
-/// The Cholesky factor of a DLT normal matrix `[[S0, 0, A31ᵀ], [0, S0, A32ᵀ], [A31, A32, Sr]]`
-/// (plus `shift·I`; `normal_matrix` builds them so) by blocks: `L = [[L11, 0, 0], [0, L11, 0],
-/// [L31, L32, L33]]` with `L11 = chol(S0)` — one 3×3 factor serves both leading blocks —
-/// `L3k = A3k·L11⁻ᵀ` and `L33 = chol(Sr − L31L31ᵀ − L32L32ᵀ)`: two 3×3 factorisations
-/// instead of a 9×9 one, whose latency chains dominated the refits.
+/// `a·x` for a 3×3 matrix.
+#[inline(always)]
+fn mv3(a: &[[f64; 3]; 3], x: &[f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|r| a[r][0] * x[0] + a[r][1] * x[1] + a[r][2] * x[2])
+}
+
+/// `aᵀ·x` for a 3×3 matrix.
+#[inline(always)]
+fn mtv3(a: &[[f64; 3]; 3], x: &[f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|c| a[0][c] * x[0] + a[1][c] * x[1] + a[2][c] * x[2])
+}
+
+/// The solver of a DLT normal matrix `M = [[S0, 0, A31ᵀ], [0, S0, A32ᵀ], [A31, A32, Sr]]`
+/// (plus `shift·I`; `normal_matrix` builds them so) by blocks. With `Qk = S0⁻¹·A3kᵀ` and the
+/// Schur complement `C = Sr − A31·Q1 − A32·Q2`, `M x = b` is
+/// `x3 = C⁻¹ (b3 − Q1ᵀ b1 − Q2ᵀ b2)`, `xk = S0⁻¹ bk − Qk x3`: two 3×3 Cholesky factorisations
+/// (one serves both leading blocks; they also decide positive definiteness) instead of a 9×9
+/// one, and solves that are a few independent 3×3 products (≈ 40 cycles of latency) instead
+/// of six chained triangular substitutions (≈ 120) — inverse iteration runs a dozen per
+/// estimate.
 struct BlockCholesky {
-    l11: [[f64; 3]; 3],
-    inv11: [f64; 3],
-    l31: [[f64; 3]; 3],
-    l32: [[f64; 3]; 3],
-    l33: [[f64; 3]; 3],
-    inv33: [f64; 3],
+    p11: [[f64; 3]; 3],
+    q1: [[f64; 3]; 3],
+    q2: [[f64; 3]; 3],
+    p33: [[f64; 3]; 3],
 }
 
 impl BlockCholesky {
@@ -259,51 +272,40 @@ impl BlockCholesky {
         };
         let s0 = block(0, 0);
         let (l11, inv11) = cholesky::<3>(|r, c| s0[r][c], shift)?;
-        let (a31, a32) = (block(6, 0), block(6, 3));
-        // row i of L3k solves L11·zᵀ = (row i of A3k)ᵀ
-        let l31: [[f64; 3]; 3] = std::array::from_fn(|i| fwd3(&l11, &inv11, a31[i]));
-        let l32: [[f64; 3]; 3] = std::array::from_fn(|i| fwd3(&l11, &inv11, a32[i]));
-        let sr = block(6, 6);
-        let schur: [[f64; 3]; 3] = std::array::from_fn(|i| {
-            std::array::from_fn(|j| {
-                let mut v = sr[i][j];
-                for k in 0..3 {
-                    v -= l31[i][k] * l31[j][k] + l32[i][k] * l32[j][k];
-                }
-                v
-            })
-        });
+        let p11 = inverse_from_factor(&l11, &inv11);
+        // Qk = S0⁻¹·A3kᵀ = P11·(block (k, 3) of M), the upper-right blocks being A3kᵀ
+        let (q1, q2) = (mul3(&p11, &block(0, 6)), mul3(&p11, &block(3, 6)));
+        let (a31, a32, sr) = (block(6, 0), block(6, 3), block(6, 6));
+        let (c1, c2) = (mul3(&a31, &q1), mul3(&a32, &q2));
+        let schur: [[f64; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| sr[i][j] - (c1[i][j] + c2[i][j])));
         let (l33, inv33) = cholesky::<3>(|r, c| schur[r][c], shift)?;
         Some(BlockCholesky {
-            l11,
-            inv11,
-            l31,
-            l32,
-            l33,
-            inv33,
+            p11,
+            q1,
+            q2,
+            p33: inverse_from_factor(&l33, &inv33),
         })
     }
 
-    /// Solve `L Lᵀ x = b`.
+    /// Solve `M x = b`.
     fn solve(&self, b: &[f64; 9]) -> [f64; 9] {
-        let (l11, i11, l33, i33) = (&self.l11, &self.inv11, &self.l33, &self.inv33);
-        let y1 = fwd3(l11, i11, [b[0], b[1], b[2]]);
-        let y2 = fwd3(l11, i11, [b[3], b[4], b[5]]);
-        let r3: [f64; 3] = std::array::from_fn(|i| {
-            let mut v = b[6 + i];
-            for k in 0..3 {
-                v -= self.l31[i][k] * y1[k] + self.l32[i][k] * y2[k];
-            }
-            v
-        });
-        let x3 = bwd3(l33, i33, fwd3(l33, i33, r3));
-        let t = |l3: &[[f64; 3]; 3], y: [f64; 3]| -> [f64; 3] {
-            std::array::from_fn(|k| y[k] - (0..3).map(|i| l3[i][k] * x3[i]).sum::<f64>())
-        };
-        let x1 = bwd3(l11, i11, t(&self.l31, y1));
-        let x2 = bwd3(l11, i11, t(&self.l32, y2));
+        let (b1, b2) = ([b[0], b[1], b[2]], [b[3], b[4], b[5]]);
+        let (t1, t2) = (mtv3(&self.q1, &b1), mtv3(&self.q2, &b2));
+        let r3: [f64; 3] = std::array::from_fn(|i| b[6 + i] - (t1[i] + t2[i]));
+        let x3 = mv3(&self.p33, &r3);
+        let (y1, y2) = (mv3(&self.p11, &b1), mv3(&self.p11, &b2));
+        let (z1, z2) = (mv3(&self.q1, &x3), mv3(&self.q2, &x3));
         [
-            x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], x3[0], x3[1], x3[2],
+            y1[0] - z1[0],
+            y1[1] - z1[1],
+            y1[2] - z1[2],
+            y2[0] - z2[0],
+            y2[1] - z2[1],
+            y2[2] - z2[2],
+            x3[0],
+            x3[1],
+            x3[2],
         ]
     }
 }
