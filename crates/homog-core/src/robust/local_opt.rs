@@ -67,7 +67,7 @@ pub(crate) fn refit(isa: Isa, inl: &Inliers, warm: &[f64; 9]) -> Option<Refit> {
 
 /// The three eigenvalues of a normal matrix the degeneracy verdict reads — the smallest, the
 /// second smallest and the largest (σ9², σ8², σ1² of the design matrix), clamped at 0 — from
-/// one block Cholesky factor ([`BlockCholesky`]): inverse iteration from `warm` (an estimate
+/// one block solver ([`BlockSolver`]): inverse iteration from `warm` (an estimate
 /// of the smallest eigenvector: the model) gives the smallest; inverse iteration kept
 /// orthogonal to it, the second smallest; power iteration, interleaved with it (independent
 /// chains overlap in the pipeline), the largest. Falls back to nalgebra's full decomposition
@@ -87,7 +87,7 @@ const SPECTRUM_STEPS: [usize; 2] = [12, 20];
 /// See [`spectrum`]; `None` when a factorisation fails or a vector vanishes.
 fn spectrum_by_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 3]> {
     let rows: [[f64; 9]; 9] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
-    let l = BlockCholesky::new(m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
+    let l = BlockSolver::new(m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
     let h = inverse_steps(&l, *warm, INVERSE_STEPS)?;
     let orthogonal = |x: &mut [f64; 9]| {
         let c = dot9(x, &h);
@@ -163,13 +163,13 @@ fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
 }
 
 /// Smallest eigenvector of a normal matrix from [`normal_matrix`] by inverse iteration
-/// warm-started at the current model: 2 solves with its block Cholesky factor
-/// ([`BlockCholesky`]), ≈ 8× cheaper than a full eigen-decomposition (FLOOR.md measured 3
+/// warm-started at the current model: 2 solves with the block solver
+/// ([`BlockSolver`]), ≈ 8× cheaper than a full eigen-decomposition (FLOOR.md measured 3
 /// steps to give the same H to 1e-13; from a warm start, with the DLT's null direction well
 /// separated, 2 reach the noise level on the synthetic and homogr data). `None` if the shifted
 /// matrix is not positive definite.
 fn inverse_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
-    let l = BlockCholesky::new(m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
+    let l = BlockSolver::new(m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
     inverse_steps(&l, *warm, INVERSE_STEPS)
 }
 
@@ -177,7 +177,7 @@ fn inverse_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
 const INVERSE_STEPS: usize = 2;
 
 /// `steps` normalised solves `x ← (L Lᵀ)⁻¹ x` from `x`; `None` if `x` vanishes or overflows.
-fn inverse_steps(l: &BlockCholesky, mut x: [f64; 9], steps: usize) -> Option<[f64; 9]> {
+fn inverse_steps(l: &BlockSolver, mut x: [f64; 9], steps: usize) -> Option<[f64; 9]> {
     unit9(&mut x)?;
     for _ in 0..steps {
         x = l.solve(&x);
@@ -186,49 +186,31 @@ fn inverse_steps(l: &BlockCholesky, mut x: [f64; 9], steps: usize) -> Option<[f6
     Some(x)
 }
 
-/// Lower Cholesky factor of the `N`×`N` symmetric matrix `a(r, c) + shift·I` (fixed size, fully
-/// unrolled: the blocks of [`BlockCholesky`]), with the
-/// reciprocals of its diagonal — the solves multiply by them: a division's latency on each
-/// step of the substitution chains would dominate them. `None` if not positive definite.
+/// The inverse of the symmetric 3×3 `a + shift·I` by its adjugate (no square root, one
+/// division: the Cholesky factorisations it replaces were chains of three square roots and
+/// divisions); `None` unless it is positive definite (Sylvester's criterion: the leading minors
+/// `a00`, `a00·a11 − a01²` and the determinant all positive) and the inverse finite.
 #[inline(always)]
-fn cholesky<const N: usize>(
-    a: impl Fn(usize, usize) -> f64,
-    shift: f64,
-) -> Option<([[f64; N]; N], [f64; N])> {
-    let mut l = [[0.0f64; N]; N];
-    let mut inv = [0.0f64; N];
-    for j in 0..N {
-        let mut d = a(j, j) + shift;
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        if !(d > 0.0) {
-            return None;
-        }
-        let dj = d.sqrt();
-        l[j][j] = dj;
-        inv[j] = 1.0 / dj;
-        for i in j + 1..N {
-            let mut v = a(i, j);
-            for k in 0..j {
-                v -= l[i][k] * l[j][k];
-            }
-            l[i][j] = v * inv[j];
-        }
+fn spd_inverse3(a: &[[f64; 3]; 3], shift: f64) -> Option<[[f64; 3]; 3]> {
+    let (a00, a11, a22) = (a[0][0] + shift, a[1][1] + shift, a[2][2] + shift);
+    let (a01, a02, a12) = (a[0][1], a[0][2], a[1][2]);
+    let c00 = a11 * a22 - a12 * a12;
+    let c01 = a02 * a12 - a01 * a22;
+    let c02 = a01 * a12 - a02 * a11;
+    let c11 = a00 * a22 - a02 * a02;
+    let c12 = a01 * a02 - a00 * a12;
+    let c22 = a00 * a11 - a01 * a01;
+    let det = a00 * c00 + a01 * c01 + a02 * c02;
+    if !(a00 > 0.0 && c22 > 0.0 && det > 0.0) {
+        return None;
     }
-    Some((l, inv))
-}
-
-/// `(L Lᵀ)⁻¹` for a 3×3 lower factor `L` with reciprocal diagonal `inv`, from `W = L⁻¹`
-/// (lower triangular, in closed form), as `Wᵀ W`.
-#[inline(always)]
-fn inverse_from_factor(l: &[[f64; 3]; 3], inv: &[f64; 3]) -> [[f64; 3]; 3] {
-    let w10 = -l[1][0] * inv[0] * inv[1];
-    let w21 = -l[2][1] * inv[1] * inv[2];
-    let w20 = -(l[2][0] * inv[0] + l[2][1] * w10) * inv[2];
-    let w = [[inv[0], 0.0, 0.0], [w10, inv[1], 0.0], [w20, w21, inv[2]]];
-    // (WᵀW)[r][c] = Σ_k w[k][r]·w[k][c], k ≥ max(r, c)
-    std::array::from_fn(|r| std::array::from_fn(|c| (r.max(c)..3).map(|k| w[k][r] * w[k][c]).sum()))
+    let r = 1.0 / det;
+    let inv = [
+        [c00 * r, c01 * r, c02 * r],
+        [c01 * r, c11 * r, c12 * r],
+        [c02 * r, c12 * r, c22 * r],
+    ];
+    inv.iter().flatten().all(|v| v.is_finite()).then_some(inv)
 }
 
 /// `a·b` for 3×3 matrices.
@@ -252,39 +234,36 @@ fn mtv3(a: &[[f64; 3]; 3], x: &[f64; 3]) -> [f64; 3] {
 /// The solver of a DLT normal matrix `M = [[S0, 0, A31ᵀ], [0, S0, A32ᵀ], [A31, A32, Sr]]`
 /// (plus `shift·I`; `normal_matrix` builds them so) by blocks. With `Qk = S0⁻¹·A3kᵀ` and the
 /// Schur complement `C = Sr − A31·Q1 − A32·Q2`, `M x = b` is
-/// `x3 = C⁻¹ (b3 − Q1ᵀ b1 − Q2ᵀ b2)`, `xk = S0⁻¹ bk − Qk x3`: two 3×3 Cholesky factorisations
-/// (one serves both leading blocks; they also decide positive definiteness) instead of a 9×9
-/// one, and solves that are a few independent 3×3 products (≈ 40 cycles of latency) instead
-/// of six chained triangular substitutions (≈ 120) — inverse iteration runs a dozen per
-/// estimate.
-struct BlockCholesky {
+/// `x3 = C⁻¹ (b3 − Q1ᵀ b1 − Q2ᵀ b2)`, `xk = S0⁻¹ bk − Qk x3`: two 3×3 inverses (one serves
+/// both leading blocks; they also decide positive definiteness) instead of a 9×9
+/// factorisation, and solves that are a few independent 3×3 products (≈ 40 cycles of
+/// latency) instead of six chained triangular substitutions (≈ 120) — inverse iteration runs
+/// a dozen per estimate.
+struct BlockSolver {
     p11: [[f64; 3]; 3],
     q1: [[f64; 3]; 3],
     q2: [[f64; 3]; 3],
     p33: [[f64; 3]; 3],
 }
 
-impl BlockCholesky {
+impl BlockSolver {
     fn new(m: &Matrix9, shift: f64) -> Option<Self> {
         debug_assert!((0..3).all(|r| (3..6).all(|c| m[(r, c)] == 0.0)));
         let block = |r0: usize, c0: usize| -> [[f64; 3]; 3] {
             std::array::from_fn(|r| std::array::from_fn(|c| m[(r0 + r, c0 + c)]))
         };
-        let s0 = block(0, 0);
-        let (l11, inv11) = cholesky::<3>(|r, c| s0[r][c], shift)?;
-        let p11 = inverse_from_factor(&l11, &inv11);
+        let p11 = spd_inverse3(&block(0, 0), shift)?;
         // Qk = S0⁻¹·A3kᵀ = P11·(block (k, 3) of M), the upper-right blocks being A3kᵀ
         let (q1, q2) = (mul3(&p11, &block(0, 6)), mul3(&p11, &block(3, 6)));
         let (a31, a32, sr) = (block(6, 0), block(6, 3), block(6, 6));
         let (c1, c2) = (mul3(&a31, &q1), mul3(&a32, &q2));
         let schur: [[f64; 3]; 3] =
             std::array::from_fn(|i| std::array::from_fn(|j| sr[i][j] - (c1[i][j] + c2[i][j])));
-        let (l33, inv33) = cholesky::<3>(|r, c| schur[r][c], shift)?;
-        Some(BlockCholesky {
+        Some(BlockSolver {
             p11,
             q1,
             q2,
-            p33: inverse_from_factor(&l33, &inv33),
+            p33: spd_inverse3(&schur, shift)?,
         })
     }
 
@@ -389,7 +368,7 @@ mod tests {
     type Vec9 = nalgebra::SVector<f64, 9>;
 
     #[test]
-    fn block_cholesky_solves_like_the_dense_factor() {
+    fn block_solver_solves_like_the_dense_factor() {
         let mut inl = Inliers::default();
         let d = super::super::kernel::test_data(37);
         inl.gather(
@@ -405,21 +384,27 @@ mod tests {
             .cholesky()
             .unwrap()
             .solve(&Vec9::from_column_slice(&b));
-        let block = BlockCholesky::new(&m, shift).unwrap().solve(&b);
+        let block = BlockSolver::new(&m, shift).unwrap().solve(&b);
         let scale = dense.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         for (p, q) in dense.iter().zip(&block) {
             assert!((p - q).abs() <= 1e-9 * scale, "{dense:?} vs {block:?}");
         }
-        // the fixed-size factor reproduces the matrix (its leading 3×3 block)
-        let (l, inv) = cholesky::<3>(|r, c| m[(r, c)], shift).unwrap();
+        // the 3×3 inverse inverts (its leading block), and refuses an indefinite matrix
+        let a: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
+        let inv = spd_inverse3(&a, shift).unwrap();
         for r in 0..3 {
-            for col in 0..=r {
-                let llt: f64 = (0..3).map(|k| l[r][k] * l[col][k]).sum();
-                let want = m[(r, col)] + if r == col { shift } else { 0.0 };
-                assert!((llt - want).abs() <= 1e-12 * m.trace(), "{r},{col}");
+            for c in 0..3 {
+                let p: f64 = (0..3)
+                    .map(|k| (a[r][k] + if r == k { shift } else { 0.0 }) * inv[k][c])
+                    .sum();
+                assert!(
+                    (p - f64::from(u8::from(r == c))).abs() < 1e-10,
+                    "{r},{c}: {p}"
+                );
             }
-            assert!((inv[r] * l[r][r] - 1.0).abs() < 1e-15);
         }
+        let indefinite = [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        assert!(spd_inverse3(&indefinite, 0.0).is_none());
     }
 
     #[test]

@@ -79,23 +79,27 @@ pub(crate) fn load(
     ])
 }
 
-/// The centroid of `p` (two points per step in independent lanes); `None` when a sum is not
-/// finite.
+/// Points per step of [`centroid`], each summed in its own (x, y) lane pair: four
+/// independent chains of vector adds (two were latency-bound).
+const CENTROID_LANES: usize = 8;
+
+/// The centroid of `p`; `None` when a sum is not finite.
 fn centroid(p: &[Point2]) -> Option<[f64; 2]> {
-    let mut acc = [0.0f64; 4];
-    let chunks = p.chunks_exact(2);
+    let mut acc = [[0.0f64; 2]; CENTROID_LANES];
+    let chunks = p.chunks_exact(CENTROID_LANES);
     let tail = chunks.remainder();
     for ch in chunks {
-        acc[0] += ch[0].x;
-        acc[1] += ch[0].y;
-        acc[2] += ch[1].x;
-        acc[3] += ch[1].y;
+        for l in 0..CENTROID_LANES {
+            acc[l][0] += ch[l].x;
+            acc[l][1] += ch[l].y;
+        }
     }
-    for q in tail {
-        acc[0] += q.x;
-        acc[1] += q.y;
+    for (l, q) in tail.iter().enumerate() {
+        acc[l][0] += q.x;
+        acc[l][1] += q.y;
     }
-    let (sx, sy) = (acc[0] + acc[2], acc[1] + acc[3]);
+    let sx = acc.iter().map(|a| a[0]).sum::<f64>();
+    let sy = acc.iter().map(|a| a[1]).sum::<f64>();
     let n = p.len() as f64;
     (sx.is_finite() && sy.is_finite()).then(|| [sx / n, sy / n])
 }
