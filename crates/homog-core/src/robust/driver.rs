@@ -7,7 +7,7 @@ use super::inliers::Inliers;
 use super::kernel::{isa_dispatch, score, score_into, Isa, Outcome, SoaData};
 use super::local_opt::{refit, LoScratch, LO_MAX_STEPS};
 use super::report::StopReason;
-use super::sampler::{Rng, Sampler};
+use super::sampler::{draw4, Rng, Sampler};
 use super::scorer::Scorer;
 use super::sprt::Sprt;
 use super::termination::required_iterations;
@@ -60,6 +60,7 @@ const PASS_RATE_SAMPLES: usize = 32;
 /// `1 / PASS_RATE_SAMPLES`, so the bound stays finite). Sequential: when the first half of the
 /// samples all pass — the common case of well-spread inliers — the rate is 1 and the second
 /// half is not drawn; otherwise all of them are.
+#[inline(always)]
 fn inlier_pass_rate(inl: &Inliers, rng: &mut Rng) -> f64 {
     let m = inl.len;
     if m < 4 {
@@ -70,15 +71,7 @@ fn inlier_pass_rate(inl: &Inliers, rng: &mut Rng) -> f64 {
         if drawn == PASS_RATE_SAMPLES / 2 && ok == drawn {
             return 1.0;
         }
-        let mut k = [0usize; 4];
-        let mut j = 0;
-        while j < 4 {
-            let c = rng.below(m);
-            if !k[..j].contains(&c) {
-                k[j] = c;
-                j += 1;
-            }
-        }
+        let k = draw4(rng, m);
         let s: [[f64; 2]; 4] = std::array::from_fn(|q| [inl.x[k[q]], inl.y[k[q]]]);
         let t: [[f64; 2]; 4] = std::array::from_fn(|q| [inl.u[k[q]], inl.v[k[q]]]);
         ok += usize::from(check_sample(&s, &t).is_ok());

@@ -114,26 +114,31 @@ fn draw_distinct(rng: &mut Rng, n: usize, out: &mut [usize], k: usize) {
     }
 }
 
-impl Sampler for UniformSampler {
-    /// Four draws, redrawn together in the rare case two coincide (probability ≈ 6/n): the
-    /// six comparisons are one branch, where drawing index by index against the earlier ones
-    /// branched on every comparison.
-    #[inline(always)]
-    #[allow(clippy::needless_bitwise_bool)] // deliberate: branch-free
-    fn sample(&mut self, out: &mut [usize; 4]) {
-        loop {
-            let c: [usize; 4] = std::array::from_fn(|_| self.rng.below(self.n));
-            let clash = (c[0] == c[1])
-                | (c[0] == c[2])
-                | (c[0] == c[3])
-                | (c[1] == c[2])
-                | (c[1] == c[3])
-                | (c[2] == c[3]);
-            if !clash {
-                *out = c;
-                return;
-            }
+/// Four distinct indices uniformly from `0..n` (`n ≥ 4`): four draws, redrawn together in the
+/// rare case two coincide (probability ≈ 6/n) — the six comparisons are one branch, where
+/// drawing index by index against the earlier ones branched on every comparison.
+#[inline(always)]
+#[allow(clippy::needless_bitwise_bool)] // deliberate: branch-free
+pub(crate) fn draw4(rng: &mut Rng, n: usize) -> [usize; 4] {
+    loop {
+        let c: [usize; 4] = std::array::from_fn(|_| rng.below(n));
+        let clash = (c[0] == c[1])
+            | (c[0] == c[2])
+            | (c[0] == c[3])
+            | (c[1] == c[2])
+            | (c[1] == c[3])
+            | (c[2] == c[3]);
+        if !clash {
+            return c;
         }
+    }
+}
+
+impl Sampler for UniformSampler {
+    /// See [`draw4`].
+    #[inline(always)]
+    fn sample(&mut self, out: &mut [usize; 4]) {
+        *out = draw4(&mut self.rng, self.n);
     }
 }
 
