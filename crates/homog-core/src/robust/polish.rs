@@ -13,7 +13,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::inliers::{Inliers, PAD};
-use super::kernel::{fma, isa_dispatch, Isa};
+use super::kernel::{fma, Isa};
 
 /// Number of per-point sums.
 const SUMS: usize = 28;
@@ -160,22 +160,15 @@ fn normal_equations(t: &[f64; SUMS]) -> (SMatrix<f64, 8, 8>, SVector<f64, 8>) {
     (a, g)
 }
 
-isa_dispatch! {
-    /// Polish `h` (normalised frame, any scale) by `iterations` LM steps on the points'
-    /// weighted forward error. Returns `h` with `h33 = 1`, or `None` when `h33` is (near)
-    /// zero, the inliers are fewer than 5 or no step lowered the cost. Compiled for AVX2 + FMA
-    /// where the loop is (the 8×8 solve ran as baseline SSE2 code).
-    pub(crate) fn lm_forward(inl: &Inliers, h: &[f64; 9], iterations: usize) -> Option<[f64; 9]> => lm_forward_impl;
-}
-
-#[inline(always)]
-fn lm_forward_impl<const FMA: bool>(
+/// Polish `h` (normalised frame, any scale) by `iterations` LM steps on the points' weighted
+/// forward error. Returns `h` with `h33 = 1`, or `None` when `h33` is (near) zero, the inliers are
+/// fewer than 5 or no step lowered the cost.
+pub(crate) fn lm_forward(
+    isa: Isa,
     inl: &Inliers,
     h: &[f64; 9],
     iterations: usize,
 ) -> Option<[f64; 9]> {
-    // the FMA instantiation only runs after AVX2 + FMA were detected
-    let isa = if FMA { Isa::Avx2Fma } else { Isa::Baseline };
     let scale = h.iter().map(|v| v.abs()).fold(0.0, f64::max);
     if inl.len < 5 || !(h[8].abs() > 1e-8 * scale) {
         return None;
