@@ -191,7 +191,7 @@ fn inverse_steps(l: &BlockSolver, mut x: [f64; 9], steps: usize) -> Option<[f64;
 /// divisions); `None` unless it is positive definite (Sylvester's criterion: the leading minors
 /// `a00`, `a00·a11 − a01²` and the determinant all positive) and the inverse finite.
 #[inline(always)]
-fn spd_inverse3(a: &[[f64; 3]; 3], shift: f64) -> Option<[[f64; 3]; 3]> {
+pub(crate) fn spd_inverse3(a: &[[f64; 3]; 3], shift: f64) -> Option<[[f64; 3]; 3]> {
     let (a00, a11, a22) = (a[0][0] + shift, a[1][1] + shift, a[2][2] + shift);
     let (a01, a02, a12) = (a[0][1], a[0][2], a[1][2]);
     let c00 = a11 * a22 - a12 * a12;

@@ -10,10 +10,9 @@
 //! `J_v = (0, p, −v̂·b)/w`, so `JᵀJ` needs `Σ ppᵀ/w²`, `Σ û·p bᵀ/w²`, `Σ v̂·p bᵀ/w²` and
 //! `Σ (û² + v̂²)·bbᵀ/w²`, and `Jᵀr` three more sums.
 
-use nalgebra::{SMatrix, SVector};
-
 use super::inliers::{Inliers, PAD};
 use super::kernel::{fma, Isa};
+use super::local_opt::spd_inverse3;
 
 /// Number of per-point sums.
 const SUMS: usize = 28;
@@ -129,14 +128,76 @@ fn sums(isa: Isa, inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
     }
 }
 
-/// `JᵀJ` (8×8) and `Jᵀr` from the sums.
-fn normal_equations(t: &[f64; SUMS]) -> (SMatrix<f64, 8, 8>, SVector<f64, 8>) {
+/// The LM step `δ = −(A + λ·diag A)⁻¹ g` for the normal equations of the sums, `A = JᵀJ`,
+/// `g = Jᵀr`, by blocks: `A = [[S, 0, −Su], [0, S, −Sv], [−Suᵀ, −Svᵀ, Sbb]]` (3, 3 and 2
+/// parameters; damping keeps the two `S` blocks equal), so with `P = S⁻¹`, `Qk = −P·Sk` and
+/// the 2×2 Schur complement `C = Sbb − Suᵀ P Su − Svᵀ P Sv`: `δ3 = C⁻¹ (b3 − Q1ᵀ b1 − Q2ᵀ
+/// b2)`, `δk = P bk − Qk δ3` for `b = −g` — one 3×3 and one 2×2 inverse instead of an 8×8
+/// Cholesky factorisation. `None` unless the damped matrix is positive definite.
+fn lm_step(t: &[f64; SUMS], lambda: f64) -> Option<[f64; 8]> {
+    let d = 1.0 + lambda;
+    let s = [
+        [t[0] * d, t[1], t[2]],
+        [t[1], t[3] * d, t[4]],
+        [t[2], t[4], t[5] * d],
+    ];
+    let p = spd_inverse3(&s, 0.0)?;
+    // p bᵀ for p = (x, y, 1), b = (x, y): rows (xx, xy), (xy, yy), (x, y)
+    let pb = |o: usize| [[t[o], t[o + 1]], [t[o + 1], t[o + 2]], [t[o + 3], t[o + 4]]];
+    let (su, sv) = (pb(6), pb(11));
+    // Qk = −P·Sk (3×2)
+    let q = |sk: &[[f64; 2]; 3]| -> [[f64; 2]; 3] {
+        std::array::from_fn(|r| {
+            std::array::from_fn(|c| -(0..3).map(|k| p[r][k] * sk[k][c]).sum::<f64>())
+        })
+    };
+    let (q1, q2) = (q(&su), q(&sv));
+    // C = Sbb + Suᵀ·Q1 + Svᵀ·Q2 (Qk carry the minus sign)
+    let c: [[f64; 2]; 2] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            let sbb = [[t[16] * d, t[17]], [t[17], t[18] * d]];
+            sbb[i][j]
+                + (0..3)
+                    .map(|k| su[k][i] * q1[k][j] + sv[k][i] * q2[k][j])
+                    .sum::<f64>()
+        })
+    });
+    let det = c[0][0] * c[1][1] - c[0][1] * c[1][0];
+    if !(c[0][0] > 0.0 && det > 0.0) {
+        return None;
+    }
+    let b1 = [-t[19], -t[20], -t[21]];
+    let b2 = [-t[22], -t[23], -t[24]];
+    let b3 = [t[25], t[26]];
+    let r3: [f64; 2] = std::array::from_fn(|i| {
+        b3[i]
+            - (0..3)
+                .map(|k| q1[k][i] * b1[k] + q2[k][i] * b2[k])
+                .sum::<f64>()
+    });
+    let x3 = [
+        (c[1][1] * r3[0] - c[0][1] * r3[1]) / det,
+        (c[0][0] * r3[1] - c[1][0] * r3[0]) / det,
+    ];
+    let xk = |bk: &[f64; 3], qk: &[[f64; 2]; 3]| -> [f64; 3] {
+        std::array::from_fn(|r| {
+            (0..3).map(|k| p[r][k] * bk[k]).sum::<f64>() - (qk[r][0] * x3[0] + qk[r][1] * x3[1])
+        })
+    };
+    let (x1, x2) = (xk(&b1, &q1), xk(&b2, &q2));
+    let delta = [x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], x3[0], x3[1]];
+    delta.iter().all(|v| v.is_finite()).then_some(delta)
+}
+
+/// `JᵀJ` (8×8) and `Jᵀr` from the sums, as dense matrices (the tests' reference).
+#[cfg(test)]
+fn normal_equations(t: &[f64; SUMS]) -> (nalgebra::SMatrix<f64, 8, 8>, nalgebra::SVector<f64, 8>) {
     let s_pp = [[t[0], t[1], t[2]], [t[1], t[3], t[4]], [t[2], t[4], t[5]]];
     // p bᵀ for p = (x, y, 1), b = (x, y): rows (xx, xy), (xy, yy), (x, y)
     let pb = |o: usize| [[t[o], t[o + 1]], [t[o + 1], t[o + 2]], [t[o + 3], t[o + 4]]];
     let (s_u, s_v) = (pb(6), pb(11));
     let s_bb = [[t[16], t[17]], [t[17], t[18]]];
-    let mut a = SMatrix::<f64, 8, 8>::zeros();
+    let mut a = nalgebra::SMatrix::<f64, 8, 8>::zeros();
     for r in 0..3 {
         for c in 0..3 {
             a[(r, c)] = s_pp[r][c];
@@ -154,7 +215,7 @@ fn normal_equations(t: &[f64; SUMS]) -> (SMatrix<f64, 8, 8>, SVector<f64, 8>) {
             a[(6 + r, 6 + c)] = s_bb[r][c];
         }
     }
-    let g = SVector::<f64, 8>::from_column_slice(&[
+    let g = nalgebra::SVector::<f64, 8>::from_column_slice(&[
         t[19], t[20], t[21], t[22], t[23], t[24], -t[25], -t[26],
     ]);
     (a, g)
@@ -175,21 +236,15 @@ pub(crate) fn lm_forward(
     }
     let mut p: [f64; 8] = std::array::from_fn(|i| h[i] / h[8]);
     let mut t = sums(isa, inl, &p, false);
-    let (mut a, mut g) = normal_equations(&t);
     let mut cost = t[SUMS - 1];
     let mut lambda = 1e-4;
     let mut improved = false;
     for it in 0..iterations {
         let last = it + 1 == iterations;
-        let mut damped = a;
-        for k in 0..8 {
-            damped[(k, k)] *= 1.0 + lambda;
-        }
-        let Some(chol) = damped.cholesky() else {
+        let Some(delta) = lm_step(&t, lambda) else {
             lambda *= 10.0;
             continue;
         };
-        let delta = chol.solve(&(-g));
         let cand: [f64; 8] = std::array::from_fn(|i| p[i] + delta[i]);
         if cand.iter().any(|v| !v.is_finite()) {
             lambda *= 10.0;
@@ -204,7 +259,6 @@ pub(crate) fn lm_forward(
             lambda = (lambda * 0.1).max(1e-12);
             if !last {
                 t = tc;
-                (a, g) = normal_equations(&t);
             }
         } else {
             lambda *= 10.0;
@@ -277,6 +331,20 @@ mod tests {
                     "{k}: {fd} vs {}",
                     g[k]
                 );
+            }
+            // the block step equals the dense damped solve
+            let t = sums(isa, inl, &p, false);
+            for lambda in [1e-4, 0.1, 10.0] {
+                let (mut a, g) = normal_equations(&t);
+                for k in 0..8 {
+                    a[(k, k)] *= 1.0 + lambda;
+                }
+                let dense = a.cholesky().unwrap().solve(&(-g));
+                let block = lm_step(&t, lambda).unwrap();
+                let scale = dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (x, y) in dense.iter().zip(&block) {
+                    assert!((x - y).abs() <= 1e-9 * scale, "{dense:?} vs {block:?}");
+                }
             }
             let h = lm_forward(isa, inl, &start, 6).unwrap();
             for (a, b) in h.iter().zip(&truth) {
