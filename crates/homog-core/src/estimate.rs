@@ -7,10 +7,10 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    assess, cost_of, extent, lm_forward, load, normal_matrix, refit, run, scramble, spectrum, Isa,
-    LoScratch, LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer,
-    RobustMethod, RobustOptions, RobustReport, Sampler, Scorer, SoaData, UniformSampler,
-    POLISH_MAX_ROUNDS,
+    assess, cost_of, extent, lm_forward, load, normal_matrix, refit, row_mask, run, scramble,
+    spectrum, Isa, LoScratch, LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler,
+    RansacScorer, RobustMethod, RobustOptions, RobustReport, Sampler, Scorer, SoaData,
+    UniformSampler, POLISH_MAX_ROUNDS,
 };
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 
@@ -255,12 +255,23 @@ impl Run<'_> {
             let Some(r) = refit(isa, &scratch.inl, &hn) else {
                 break;
             };
-            std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
-            scratch.eval_inliers(isa, &r.h, d, scorer);
             hn = r.h;
-            if scratch.inl.same_rows(&scratch.inl_alt) {
+            scratch.eval(isa, &hn, d);
+            // Unchanged rows mean the same compacted set (a hard scorer's weights are all 1):
+            // test with the row mask alone, compact only a changed set.
+            let same = S::HARD && {
+                let k = row_mask(isa, &scratch.r2, scorer.threshold_sq(), &mut scratch.mask);
+                k == scratch.inl.len && scratch.inl.same_mask(&scratch.mask)
+            };
+            if same {
                 normal = Some(r.normal);
                 break; // refitting the same set would give the same model
+            }
+            std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
+            scratch.inl.gather(isa, d, &scratch.r2, scorer);
+            if scratch.inl.same_rows(&scratch.inl_alt) {
+                normal = Some(r.normal);
+                break;
             }
         }
         if scratch.inl.len < needed {
@@ -297,7 +308,10 @@ impl Run<'_> {
                 // at the threshold come and go)
                 let count = scratch.inl.len;
                 scratch.swap_alt();
-                if scratch.eval_inliers(isa, &hl, d, scorer) >= count - count / 100 {
+                scratch.eval(isa, &hl, d);
+                // from here on the inliers are read only as rows: no compaction
+                let t2 = scorer.threshold_sq();
+                if scratch.inl.mark_rows(isa, &scratch.r2, t2) >= count - count / 100 {
                     hn = hl;
                 } else {
                     scratch.swap_alt(); // back to the DLT model's residuals and inliers

@@ -87,7 +87,17 @@ impl Inliers {
         self.finish(k)
     }
 
-    /// The five f64 columns.
+    /// Only the rows of the inliers (`r2 < t2`, the scorer's support) and their count, not
+    /// their coordinates, which keep whatever they held: for a last pass whose inliers are
+    /// read only as rows and counted (one compare per 4 rows instead of a compaction).
+    pub fn mark_rows(&mut self, isa: Isa, r2: &[f64], t2: f64) -> usize {
+        let n = r2.len();
+        self.len = row_mask(isa, r2, t2, &mut self.mask);
+        self.rows_n = n;
+        self.len
+    }
+
+    /// The five f64 columns.    /// The five f64 columns.
     fn columns(&mut self) -> [&mut Vec<f64>; 5] {
         [
             &mut self.x,
@@ -130,6 +140,12 @@ impl Inliers {
         out
     }
 
+    /// Whether `mask` (from [`row_mask`] over the same data) marks the same rows.
+    pub fn same_mask(&self, mask: &[u8]) -> bool {
+        let nb = self.rows_n.div_ceil(4);
+        mask.len() == nb && self.mask[..nb] == *mask
+    }
+
     /// Whether both hold the same rows.
     pub fn same_rows(&self, other: &Inliers) -> bool {
         let nb = self.rows_n.div_ceil(4);
@@ -140,6 +156,30 @@ impl Inliers {
     pub fn padded(&self) -> usize {
         self.len.div_ceil(PAD) * PAD
     }
+}
+
+/// The inlier bits of the rows with `r2 < t2` into `mask` (resized to `r2.len().div_ceil(4)`
+/// bytes, bit `i % 4` of byte `i / 4` for row `i`, as the compaction writes them); the count.
+pub(crate) fn row_mask(isa: Isa, r2: &[f64], t2: f64, mask: &mut Vec<u8>) -> usize {
+    let n = r2.len();
+    mask.resize(n.div_ceil(4), 0);
+    #[cfg(target_arch = "x86_64")]
+    if isa == Isa::Avx2Fma {
+        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
+        #[allow(unsafe_code)]
+        return unsafe { simd::row_mask(r2, t2, mask) };
+    }
+    let _ = isa;
+    let mut k = 0usize;
+    for (b, chunk) in mask.iter_mut().zip(r2.chunks(4)) {
+        let mut m = 0u8;
+        for (i, &r) in chunk.iter().enumerate() {
+            m |= u8::from(r < t2) << i;
+        }
+        *b = m;
+        k += m.count_ones() as usize;
+    }
+    k
 }
 
 /// Weighted moment sums of the refit's normal matrix (see `local_opt.rs`):
@@ -267,6 +307,12 @@ mod tests {
             4
         );
         assert_eq!(s.rows().collect::<Vec<_>>(), [0, 3, 6, 9]);
+        // the mask-only pass marks the same rows, on both kernels
+        for isa in [Isa::Baseline, Isa::detect()] {
+            let mut m = Inliers::default();
+            assert_eq!(m.mark_rows(isa, &r2, 1.0), 4);
+            assert!(m.same_rows(&s), "{isa:?}");
+        }
         let order: Vec<usize> = (0..n as usize).rev().collect();
         let want: Vec<bool> = (0..n).map(|i| (n - 1 - i) % 3 == 0).collect();
         assert_eq!(s.input_mask(&order), want);
@@ -315,6 +361,9 @@ mod tests {
             assert_eq!(ka, kb);
             assert_eq!(a.rows().collect::<Vec<_>>(), b.rows().collect::<Vec<_>>());
             assert!(a.same_rows(&b));
+            let mut c = Inliers::default();
+            assert_eq!(c.mark_rows(Isa::detect(), &r2, scorer_t2), ka);
+            assert!(c.same_rows(&a));
             let p = a.padded();
             assert_eq!(&a.w[..p], &b.w[..p]);
             assert_eq!(&a.u[..p], &b.u[..p]);

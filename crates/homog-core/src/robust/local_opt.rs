@@ -302,8 +302,10 @@ pub(crate) struct LoScratch {
     pub r2_alt: Vec<f64>,
     /// The current model's inliers.
     pub inl: Inliers,
-    /// A second inlier set (the previous polish round's).
+    /// A second inlier set (the LM's band, the previous polish round's).
     pub inl_alt: Inliers,
+    /// A row mask (the polish's convergence test).
+    pub mask: Vec<u8>,
 }
 
 impl Default for LoScratch {
@@ -315,6 +317,7 @@ impl Default for LoScratch {
             r2_alt: Vec::new(),
             inl: Inliers::default(),
             inl_alt: Inliers::default(),
+            mask: Vec::new(),
         }
     }
 }

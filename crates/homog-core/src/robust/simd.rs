@@ -242,6 +242,33 @@ const PACK64: [[i32; 8]; 16] = {
     t
 };
 
+/// The inlier bits of the rows with `r2 < t2` into `mask` (bit `i % 4` of byte `i / 4`, as
+/// [`gather`] writes them; `mask` holds `r2.len().div_ceil(4)` bytes); the inlier count.
+#[target_feature(enable = "avx2,fma")]
+pub(super) fn row_mask(r2: &[f64], t2: f64, mask: &mut [u8]) -> usize {
+    let n = r2.len();
+    let n4 = n / 4 * 4;
+    assert!(mask.len() >= n.div_ceil(4));
+    let t2v = _mm256_set1_pd(t2);
+    let mut k = 0usize;
+    for (b, chunk) in mask[..n4 / 4].iter_mut().zip(r2.chunks_exact(4)) {
+        // SAFETY: `chunk` holds 4 entries
+        let r = unsafe { _mm256_loadu_pd(chunk.as_ptr()) };
+        let m = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r, t2v)) as u8;
+        *b = m;
+        k += m.count_ones() as usize;
+    }
+    if n4 < n {
+        let mut m = 0u8;
+        for (i, &r) in r2[n4..].iter().enumerate() {
+            m |= u8::from(r < t2) << i;
+        }
+        mask[n4 / 4] = m;
+        k += m.count_ones() as usize;
+    }
+    k
+}
+
 /// Compaction of the rows with `r2 < t2` into `out` (`x, y, u, v` and, in `out.w`, their
 /// `r2` — the caller turns it into weights — or, with `HARD`, the weight 1; `out.mask` gets
 /// the inlier bits, four rows per byte), 4 rows per step by table-driven permutes. `out`'s
