@@ -303,7 +303,7 @@ impl Run<'_> {
                 threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
             };
             scratch.inl_alt.gather(isa, d, &scratch.r2, tukey);
-            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS) {
+            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS, false) {
                 // keep the polished model unless it loses more than 1 % of the inliers (points
                 // at the threshold come and go)
                 let count = scratch.inl.len;
