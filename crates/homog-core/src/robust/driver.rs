@@ -4,7 +4,7 @@
 
 use super::degeneracy::{has_off_line_pair, OFF_LINE_FACTOR};
 use super::inliers::Inliers;
-use super::kernel::{isa_dispatch, score, score_into, Isa, Outcome, SoaData};
+use super::kernel::{isa_dispatch, score_into, score_out, Isa, Outcome, SoaData};
 use super::local_opt::{refit, LoScratch, LO_MAX_STEPS};
 use super::report::StopReason;
 use super::sampler::{draw4, Rng, Sampler};
@@ -164,7 +164,9 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
         } else {
             usize::MAX
         };
-        match score(
+        // The residuals go to `r2_alt` (the best's stay in `r2`): a model that makes it to LO
+        // or becomes the best has them at hand.
+        match score_out(
             isa,
             &h,
             d,
@@ -172,6 +174,7 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
             best_cost,
             inlier_bar,
             verify,
+            Some(&mut scratch.r2_alt),
             &mut scratch.block,
         ) {
             Outcome::SprtRejected { evaluated, inliers } => {
@@ -190,7 +193,7 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
                     pass: None,
                 };
                 // `scratch.r2` holds the candidate's residuals from here on.
-                scratch.eval(isa, &h, d);
+                std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
                 let mut gathered = false;
                 if cfg.local_optimization {
                     lo_runs += 1;

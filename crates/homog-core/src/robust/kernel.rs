@@ -229,18 +229,20 @@ fn score_impl<S: Scorer, const FMA: bool>(
     while start < n {
         let end = (start + len).min(n);
         let len_now = end - start;
+        // straight into `out` when the caller keeps the residuals, else into the block buffer
+        let dst = match out.as_deref_mut() {
+            Some(o) => &mut o[start..end],
+            None => &mut buf[..len_now],
+        };
         residuals_impl::<FMA>(
             h,
             &d.x[start..end],
             &d.y[start..end],
             &d.u[start..end],
             &d.v[start..end],
-            &mut buf[..len_now],
+            dst,
         );
-        if let Some(o) = out.as_deref_mut() {
-            o[start..end].copy_from_slice(&buf[..len_now]);
-        }
-        let (c, k) = block_cost::<S, FMA>(&buf[..len_now], scorer, t2);
+        let (c, k) = block_cost::<S, FMA>(dst, scorer, t2);
         cost += c;
         inliers += k;
         if let Some(s) = sprt {
@@ -291,7 +293,7 @@ pub(crate) use isa_dispatch;
 isa_dispatch! {
     /// Score one hypothesis (row-major H in the data's frame), writing its squared residuals
     /// to `out` (as far as it got) when given.
-    fn score_out<S: Scorer>(h: &[f64; 9], d: &SoaData, scorer: S, best: f64, best_inliers: usize, sprt: Option<&Sprt>, out: Option<&mut [f64]>, buf: &mut Block) -> Outcome
+    pub(crate) fn score_out<S: Scorer>(h: &[f64; 9], d: &SoaData, scorer: S, best: f64, best_inliers: usize, sprt: Option<&Sprt>, out: Option<&mut [f64]>, buf: &mut Block) -> Outcome
         => score_impl;
 }
 
