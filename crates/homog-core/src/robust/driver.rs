@@ -55,11 +55,15 @@ const _: () = assert!(LO_MAX_INLIERS % super::inliers::PAD == 0);
 
 /// Samples drawn from the current inliers to estimate how often an all-inlier sample passes.
 const PASS_RATE_SAMPLES: usize = 32;
+/// The first samples: when they all pass, the rate is taken as 1.
+const PASS_RATE_FIRST: usize = 8;
 
 /// Fraction of random 4-subsets of the inliers that pass the minimal solver's checks (at least
-/// `1 / PASS_RATE_SAMPLES`, so the bound stays finite). Sequential: when the first half of the
-/// samples all pass — the common case of well-spread inliers — the rate is 1 and the second
-/// half is not drawn; otherwise all of them are.
+/// `1 / PASS_RATE_SAMPLES`, so the bound stays finite). Sequential: when the first
+/// [`PASS_RATE_FIRST`] samples all pass — the common case of well-spread inliers — the rate is
+/// 1 and no more are drawn; otherwise all [`PASS_RATE_SAMPLES`] are. (A set whose true rate is
+/// 0.9 passes the first 8 with probability 0.43 and its bound is then 10 % short; the homogr
+/// seed sweep measured no change against 16 first samples.)
 #[inline(always)]
 fn inlier_pass_rate(inl: &Inliers, rng: &mut Rng) -> f64 {
     let m = inl.len;
@@ -68,7 +72,7 @@ fn inlier_pass_rate(inl: &Inliers, rng: &mut Rng) -> f64 {
     }
     let mut ok = 0usize;
     for drawn in 0..PASS_RATE_SAMPLES {
-        if drawn == PASS_RATE_SAMPLES / 2 && ok == drawn {
+        if drawn == PASS_RATE_FIRST && ok == drawn {
             return 1.0;
         }
         let k = draw4(rng, m);
