@@ -4,7 +4,10 @@
 compare_peers.py interleaves the peers call by call, so every homog call follows an OpenCV or
 PoseLib call, which evicts homog's code and data from the caches and retrains the branch
 predictors. This script times homog alone and right after each neighbour, on the same problems
-(40 seeds × 3 calls, medians), and counts page faults during the homog calls:
+(40 seeds × 3 calls, medians), and counts page faults during the homog calls; then it times
+a few calls that do almost no work (a 4-point projection by homog and by OpenCV, a numpy add)
+alone and right after all four OpenCV/PoseLib calls, to show the part of the slow-down that
+any extension call pays (the interpreter, numpy and the binding evicted too):
 
     .venv-bench/bin/python benches/python/neighbour_effect.py [N] [outlier_ratio]
 """
@@ -48,6 +51,32 @@ def main():
                 ts.append(time.perf_counter_ns() - t0)
                 faults.append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0)
         print(f"{name:24s} median {np.median(ts) / 1e3:7.1f} µs   page faults per call {np.mean(faults):.2f}")
+
+    def all_peers(s, d):
+        for f in list(neighbours.values())[1:]:
+            f(s, d)
+
+    H, p4 = np.eye(3), np.random.default_rng(0).uniform(0, 100, (4, 2))
+    trivial = {
+        "homog.estimate_homography": lambda: homog.estimate_homography(*probs[0]),
+        "homog.project (4 points)": lambda: homog.project(H, p4),
+        "cv2.perspectiveTransform (4)": lambda: cv2.perspectiveTransform(p4.reshape(-1, 1, 2), H),
+        "np.add (4×2)": lambda: np.add(p4, 1.0),
+    }
+    print("call                         alone µs   after the 4 peers µs")
+    for name, f in trivial.items():
+        alone, after = [], []
+        for src, dst in probs[:20]:
+            for _ in range(3):
+                f()
+                t0 = time.perf_counter_ns()
+                f()
+                alone.append(time.perf_counter_ns() - t0)
+                all_peers(src, dst)
+                t0 = time.perf_counter_ns()
+                f()
+                after.append(time.perf_counter_ns() - t0)
+        print(f"{name:28s} {np.median(alone) / 1e3:8.2f}   {np.median(after) / 1e3:8.2f}")
 
 
 if __name__ == "__main__":
