@@ -285,7 +285,7 @@ impl Run<'_> {
         let t_n = scorer.threshold_sq().sqrt();
         let verdict = |scratch: &LoScratch, normal: Option<Matrix9>, h: &[f64; 9]| {
             let m = normal.unwrap_or_else(|| normal_matrix(isa, &scratch.inl));
-            assess(isa, &scratch.inl, &spectrum(&m, h), t_n, td.scale)
+            assess(isa, &scratch.inl, &spectrum(isa, &m, h), t_n, td.scale)
         };
         let mut degeneracy = verdict(scratch, normal, &hn);
         if degeneracy.is_err() && hn != hn_loop {

@@ -8,7 +8,7 @@
 use nalgebra::{SMatrix, SymmetricEigen};
 
 use super::inliers::{moments, Inliers};
-use super::kernel::{residuals, Block, Isa, SoaData};
+use super::kernel::{fma, isa_dispatch, residuals, Block, Isa, SoaData};
 use super::scorer::Scorer;
 
 /// How many refits one LO run may chain while each improves the cost.
@@ -58,7 +58,7 @@ pub(crate) fn refit(isa: Isa, inl: &Inliers, warm: &[f64; 9]) -> Option<Refit> {
         return None;
     }
     let m = normal_matrix(isa, inl);
-    let h = match inverse_iteration(&m, warm) {
+    let h = match inverse_iteration(isa, &m, warm) {
         Some(h) => h,
         None => smallest_eigenvector(&m)?,
     };
@@ -76,8 +76,8 @@ pub(crate) fn refit(isa: Isa, inl: &Inliers, warm: &[f64; 9]) -> Option<Refit> {
 /// when their neighbours are as close as 80–90 % of them. Compact on purpose (a dense 9×9
 /// factor and inverse, unrolled, were 15 KB of code run once per estimate: cold in the
 /// instruction cache when another library ran in between).
-pub(crate) fn spectrum(m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
-    spectrum_by_iteration(m, warm).unwrap_or_else(|| full_spectrum(m))
+pub(crate) fn spectrum(isa: Isa, m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
+    spectrum_by_iteration(isa, m, warm).unwrap_or_else(|| full_spectrum(m))
 }
 
 /// Steps of the inverse iteration for the second smallest eigenvalue (solves with the factor)
@@ -85,10 +85,10 @@ pub(crate) fn spectrum(m: &Matrix9, warm: &[f64; 9]) -> [f64; 3] {
 const SPECTRUM_STEPS: [usize; 2] = [12, 20];
 
 /// See [`spectrum`]; `None` when a factorisation fails or a vector vanishes.
-fn spectrum_by_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 3]> {
+fn spectrum_by_iteration(isa: Isa, m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 3]> {
     let rows: [[f64; 9]; 9] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
-    let l = BlockSolver::new(m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
-    let h = inverse_steps(&l, *warm, INVERSE_STEPS)?;
+    let l = block_solver(isa, m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
+    let h = inverse_steps(isa, &l, *warm, INVERSE_STEPS)?;
     let orthogonal = |x: &mut [f64; 9]| {
         let c = dot9(x, &h);
         for (v, hv) in x.iter_mut().zip(&h) {
@@ -100,9 +100,9 @@ fn spectrum_by_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 3]> {
     for step in 0..SPECTRUM_STEPS[1] {
         if step < SPECTRUM_STEPS[0] {
             orthogonal(&mut x8);
-            x8 = l.solve(&x8);
+            x8 = block_solve(isa, &l, &x8);
         }
-        x1 = matvec9(&rows, &x1);
+        x1 = matvec9(isa, &rows, &x1);
         // normalised every 4 steps (no overflow: M's eigenvalues are within 1e±13 of its trace)
         if step % 4 == 3 {
             unit9(&mut x8)?;
@@ -110,14 +110,26 @@ fn spectrum_by_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 3]> {
         }
     }
     orthogonal(&mut x8);
-    let rayleigh = |x: &[f64; 9]| (dot9(x, &matvec9(&rows, x)) / dot9(x, x)).max(0.0);
+    let rayleigh = |x: &[f64; 9]| (dot9(x, &matvec9(isa, &rows, x)) / dot9(x, x)).max(0.0);
     Some([rayleigh(&h), rayleigh(&x8), rayleigh(&x1)])
 }
 
-/// `A·x` for a 9×9 `A` as rows (out of line: one copy of the unrolled product).
-#[inline(never)]
-fn matvec9(a: &[[f64; 9]; 9], x: &[f64; 9]) -> [f64; 9] {
-    std::array::from_fn(|r| dot9(&a[r], x))
+isa_dispatch! {
+    /// `A·x` for a 9×9 `A` as rows: out of line (one copy of the unrolled product), compiled
+    /// for AVX2 + FMA where the CPU has them (the spectrum that calls it is baseline code, and
+    /// an AVX2 copy of the whole spectrum was twice its code).
+    fn matvec9(a: &[[f64; 9]; 9], x: &[f64; 9]) -> [f64; 9] => matvec9_impl;
+}
+
+#[inline(always)]
+fn matvec9_impl<const FMA: bool>(a: &[[f64; 9]; 9], x: &[f64; 9]) -> [f64; 9] {
+    std::array::from_fn(|r| {
+        let mut acc = [0.0f64; 3];
+        for c in 0..9 {
+            acc[c % 3] = fma::<FMA>(a[r][c], x[c], acc[c % 3]);
+        }
+        (acc[0] + acc[1]) + acc[2]
+    })
 }
 
 /// Dot product, three partial sums.
@@ -168,19 +180,19 @@ fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
 /// steps to give the same H to 1e-13; from a warm start, with the DLT's null direction well
 /// separated, 2 reach the noise level on the synthetic and homogr data). `None` if the shifted
 /// matrix is not positive definite.
-fn inverse_iteration(m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
-    let l = BlockSolver::new(m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
-    inverse_steps(&l, *warm, INVERSE_STEPS)
+fn inverse_iteration(isa: Isa, m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
+    let l = block_solver(isa, m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
+    inverse_steps(isa, &l, *warm, INVERSE_STEPS)
 }
 
 /// Solves per inverse iteration.
 const INVERSE_STEPS: usize = 2;
 
 /// `steps` normalised solves `x ← (L Lᵀ)⁻¹ x` from `x`; `None` if `x` vanishes or overflows.
-fn inverse_steps(l: &BlockSolver, mut x: [f64; 9], steps: usize) -> Option<[f64; 9]> {
+fn inverse_steps(isa: Isa, l: &BlockSolver, mut x: [f64; 9], steps: usize) -> Option<[f64; 9]> {
     unit9(&mut x)?;
     for _ in 0..steps {
-        x = l.solve(&x);
+        x = block_solve(isa, l, &x);
         unit9(&mut x)?;
     }
     Some(x)
@@ -215,20 +227,28 @@ pub(crate) fn spd_inverse3(a: &[[f64; 3]; 3], shift: f64) -> Option<[[f64; 3]; 3
 
 /// `a·b` for 3×3 matrices.
 #[inline(always)]
-fn mul3(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|k| a[r][k] * b[k][c]).sum()))
+fn mul3<const FMA: bool>(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    std::array::from_fn(|r| {
+        std::array::from_fn(|c| {
+            fma::<FMA>(
+                a[r][0],
+                b[0][c],
+                fma::<FMA>(a[r][1], b[1][c], a[r][2] * b[2][c]),
+            )
+        })
+    })
 }
 
 /// `a·x` for a 3×3 matrix.
 #[inline(always)]
-fn mv3(a: &[[f64; 3]; 3], x: &[f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|r| a[r][0] * x[0] + a[r][1] * x[1] + a[r][2] * x[2])
+fn mv3<const FMA: bool>(a: &[[f64; 3]; 3], x: &[f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|r| fma::<FMA>(a[r][0], x[0], fma::<FMA>(a[r][1], x[1], a[r][2] * x[2])))
 }
 
 /// `aᵀ·x` for a 3×3 matrix.
 #[inline(always)]
-fn mtv3(a: &[[f64; 3]; 3], x: &[f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|c| a[0][c] * x[0] + a[1][c] * x[1] + a[2][c] * x[2])
+fn mtv3<const FMA: bool>(a: &[[f64; 3]; 3], x: &[f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|c| fma::<FMA>(a[0][c], x[0], fma::<FMA>(a[1][c], x[1], a[2][c] * x[2])))
 }
 
 /// The solver of a DLT normal matrix `M = [[S0, 0, A31ᵀ], [0, S0, A32ᵀ], [A31, A32, Sr]]`
@@ -247,16 +267,20 @@ struct BlockSolver {
 }
 
 impl BlockSolver {
-    fn new(m: &Matrix9, shift: f64) -> Option<Self> {
+    #[inline(always)]
+    fn new<const FMA: bool>(m: &Matrix9, shift: f64) -> Option<Self> {
         debug_assert!((0..3).all(|r| (3..6).all(|c| m[(r, c)] == 0.0)));
         let block = |r0: usize, c0: usize| -> [[f64; 3]; 3] {
             std::array::from_fn(|r| std::array::from_fn(|c| m[(r0 + r, c0 + c)]))
         };
         let p11 = spd_inverse3(&block(0, 0), shift)?;
         // Qk = S0⁻¹·A3kᵀ = P11·(block (k, 3) of M), the upper-right blocks being A3kᵀ
-        let (q1, q2) = (mul3(&p11, &block(0, 6)), mul3(&p11, &block(3, 6)));
+        let (q1, q2) = (
+            mul3::<FMA>(&p11, &block(0, 6)),
+            mul3::<FMA>(&p11, &block(3, 6)),
+        );
         let (a31, a32, sr) = (block(6, 0), block(6, 3), block(6, 6));
-        let (c1, c2) = (mul3(&a31, &q1), mul3(&a32, &q2));
+        let (c1, c2) = (mul3::<FMA>(&a31, &q1), mul3::<FMA>(&a32, &q2));
         let schur: [[f64; 3]; 3] =
             std::array::from_fn(|i| std::array::from_fn(|j| sr[i][j] - (c1[i][j] + c2[i][j])));
         Some(BlockSolver {
@@ -268,13 +292,14 @@ impl BlockSolver {
     }
 
     /// Solve `M x = b`.
-    fn solve(&self, b: &[f64; 9]) -> [f64; 9] {
+    #[inline(always)]
+    fn solve<const FMA: bool>(&self, b: &[f64; 9]) -> [f64; 9] {
         let (b1, b2) = ([b[0], b[1], b[2]], [b[3], b[4], b[5]]);
-        let (t1, t2) = (mtv3(&self.q1, &b1), mtv3(&self.q2, &b2));
+        let (t1, t2) = (mtv3::<FMA>(&self.q1, &b1), mtv3::<FMA>(&self.q2, &b2));
         let r3: [f64; 3] = std::array::from_fn(|i| b[6 + i] - (t1[i] + t2[i]));
-        let x3 = mv3(&self.p33, &r3);
-        let (y1, y2) = (mv3(&self.p11, &b1), mv3(&self.p11, &b2));
-        let (z1, z2) = (mv3(&self.q1, &x3), mv3(&self.q2, &x3));
+        let x3 = mv3::<FMA>(&self.p33, &r3);
+        let (y1, y2) = (mv3::<FMA>(&self.p11, &b1), mv3::<FMA>(&self.p11, &b2));
+        let (z1, z2) = (mv3::<FMA>(&self.q1, &x3), mv3::<FMA>(&self.q2, &x3));
         [
             y1[0] - z1[0],
             y1[1] - z1[1],
@@ -287,6 +312,27 @@ impl BlockSolver {
             x3[2],
         ]
     }
+}
+
+isa_dispatch! {
+    /// [`BlockSolver::new`] for `m + shift·I`, out of line, compiled for AVX2 + FMA where the
+    /// CPU has them; `None` unless positive definite.
+    fn block_solver(m: &Matrix9, shift: f64) -> Option<BlockSolver> => block_solver_impl;
+}
+
+#[inline(always)]
+fn block_solver_impl<const FMA: bool>(m: &Matrix9, shift: f64) -> Option<BlockSolver> {
+    BlockSolver::new::<FMA>(m, shift)
+}
+
+isa_dispatch! {
+    /// [`BlockSolver::solve`], out of line, compiled for AVX2 + FMA where the CPU has them.
+    fn block_solve(l: &BlockSolver, b: &[f64; 9]) -> [f64; 9] => block_solve_impl;
+}
+
+#[inline(always)]
+fn block_solve_impl<const FMA: bool>(l: &BlockSolver, b: &[f64; 9]) -> [f64; 9] {
+    l.solve::<FMA>(b)
 }
 
 /// Scratch buffers of the loop, the LO and the polish, allocated once per thread.
@@ -387,10 +433,16 @@ mod tests {
             .cholesky()
             .unwrap()
             .solve(&Vec9::from_column_slice(&b));
-        let block = BlockSolver::new(&m, shift).unwrap().solve(&b);
+        let l = block_solver(Isa::Baseline, &m, shift).unwrap();
+        let l_isa = block_solver(Isa::detect(), &m, shift).unwrap();
         let scale = dense.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        for (p, q) in dense.iter().zip(&block) {
-            assert!((p - q).abs() <= 1e-9 * scale, "{dense:?} vs {block:?}");
+        for block in [
+            block_solve(Isa::Baseline, &l, &b),
+            block_solve(Isa::detect(), &l_isa, &b),
+        ] {
+            for (p, q) in dense.iter().zip(&block) {
+                assert!((p - q).abs() <= 1e-9 * scale, "{dense:?} vs {block:?}");
+            }
         }
         // the 3×3 inverse inverts (its leading block), and refuses an indefinite matrix
         let a: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
@@ -434,10 +486,15 @@ mod tests {
         let eig = SymmetricEigen::new(m);
         let mut e: Vec<f64> = eig.eigenvalues.iter().copied().collect();
         e.sort_by(f64::total_cmp);
-        let s = spectrum(&m, &r.h);
-        assert!((s[0] - e[0]).abs() <= 1e-9 * e[0], "{s:?} vs {e:?}");
-        for (got, want) in s[1..].iter().zip([e[1], e[8]]) {
-            assert!((got - want).abs() <= 0.01 * want, "{s:?} vs {e:?}");
+        for isa in [Isa::Baseline, isa] {
+            let s = spectrum(isa, &m, &r.h);
+            assert!(
+                (s[0] - e[0]).abs() <= 1e-9 * e[0],
+                "{isa:?}: {s:?} vs {e:?}"
+            );
+            for (got, want) in s[1..].iter().zip([e[1], e[8]]) {
+                assert!((got - want).abs() <= 0.01 * want, "{isa:?}: {s:?} vs {e:?}");
+            }
         }
     }
 }
