@@ -21,9 +21,9 @@ pub(crate) struct Inliers {
     /// The scorer's weight of each inlier (> 0); 0 in the padding.
     pub w: Vec<f64>,
     /// Which rows of the data are inliers: bit `i % 4` of byte `i / 4` for row `i` (one byte
-    /// per 4 rows, as the compaction's 4-row steps produce them: a 16-byte index store per
-    /// step was the compaction's most expensive one, and only the polish's convergence test
-    /// and the final mask read it).
+    /// per 4 rows, as the compaction's 4-row steps produce them, instead of compacted row
+    /// indices — a 16-byte shuffle and store per step, for what only the polish's convergence
+    /// test and the final mask read).
     pub mask: Vec<u8>,
     /// Number of rows of the data the mask covers.
     pub rows_n: usize,
