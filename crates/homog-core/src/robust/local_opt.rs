@@ -1,9 +1,10 @@
 //! Local optimisation and polish: a weighted DLT refit on the current inlier set, through the
 //! 9×9 normal matrix `Σ wᵢ aᵢaᵢᵀ` of the (globally Hartley-normalised) design rows (built from
 //! four moment sums by the kernel) and its smallest eigenvector — by inverse iteration from the
-//! current model, or nalgebra's `SymmetricEigen` when the eigenvalues are wanted (the degeneracy
-//! verdict). Used on every new best (LO-RANSAC, Chum, Matas & Kittler 2003) and, iterated until
-//! the inlier set stops changing, as the final polish.
+//! current model with a block solver of the matrix (nalgebra's `SymmetricEigen` only as the
+//! fallback), which also gives the eigenvalues the degeneracy verdict reads. Used on every new
+//! best (LO-RANSAC, Chum, Matas & Kittler 2003) and, iterated until the inlier set stops
+//! changing, as the final polish.
 
 use nalgebra::{SMatrix, SymmetricEigen};
 
