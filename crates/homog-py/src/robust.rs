@@ -60,10 +60,11 @@ impl Problem {
         dst: &Bound<'_, PyAny>,
         quality: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let Call { src, dst, quality } = Call::new(src, dst, quality)?;
         Ok(Problem {
-            src: convert::points(src, "src")?,
-            dst: convert::points(dst, "dst")?,
-            quality: convert::optional_values(quality, "quality")?,
+            src: src.into_vec(),
+            dst: dst.into_vec(),
+            quality,
         })
     }
 

@@ -4,7 +4,7 @@
 
 use super::degeneracy::{has_off_line_pair, OFF_LINE_FACTOR};
 use super::inliers::Inliers;
-use super::kernel::{isa_dispatch, score_into, score_out, Isa, Outcome, SoaData};
+use super::kernel::{isa_dispatch, score_into, score_out, Isa, Outcome, Residuals, SoaData};
 use super::local_opt::{refit, LoScratch, LO_MAX_STEPS};
 use super::report::StopReason;
 use super::sampler::{draw4, Rng, Sampler};
@@ -178,8 +178,7 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
             best_cost,
             inlier_bar,
             verify,
-            Some(&mut scratch.r2_alt),
-            &mut scratch.block,
+            Residuals::Keep(&mut scratch.r2_alt),
         ) {
             Outcome::SprtRejected { evaluated, inliers } => {
                 sprt.observe_rejected(inliers, evaluated);
@@ -259,15 +258,9 @@ fn local_optimization<S: Scorer>(
         let Some(r) = r else {
             break;
         };
-        let Outcome::Scored { cost, inliers } = score_into(
-            isa,
-            &r.h,
-            d,
-            scorer,
-            best.cost,
-            &mut scratch.r2_alt,
-            &mut scratch.block,
-        ) else {
+        let Outcome::Scored { cost, inliers } =
+            score_into(isa, &r.h, d, scorer, best.cost, &mut scratch.r2_alt)
+        else {
             break;
         };
         if !(cost < best.cost) {

@@ -97,7 +97,7 @@ impl Inliers {
         self.len
     }
 
-    /// The five f64 columns.    /// The five f64 columns.
+    /// The five f64 columns.
     fn columns(&mut self) -> [&mut Vec<f64>; 5] {
         [
             &mut self.x,

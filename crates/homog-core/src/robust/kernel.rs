@@ -21,6 +21,15 @@ pub(crate) const BLOCK: usize = 256;
 /// every hypothesis (at 80 % outliers that memset was 5 % of the instructions).
 pub(crate) type Block = [f64; BLOCK];
 
+/// Where the scoring kernel writes a hypothesis's squared residuals.
+pub(crate) enum Residuals<'a> {
+    /// Into the caller's per-point array, kept (complete when the outcome is
+    /// [`Outcome::Scored`], as far as it got otherwise).
+    Keep(&'a mut [f64]),
+    /// Into a block-sized buffer reused block after block: discarded.
+    Discard(&'a mut Block),
+}
+
 /// Correspondences as structure of arrays (the loop keeps them Hartley-normalised).
 #[derive(Debug, Clone, Default)]
 pub struct SoaData {
@@ -81,7 +90,18 @@ pub fn msac_score(isa: Isa, h: &[f64; 9], d: &SoaData, threshold_sq: f64) -> (f6
         static BUF: std::cell::RefCell<Block> = const { std::cell::RefCell::new([0.0; BLOCK]) };
     }
     let scorer = super::scorer::MsacScorer { threshold_sq };
-    let run = |buf: &mut Block| score(isa, h, d, scorer, f64::INFINITY, usize::MAX, None, buf);
+    let run = |buf: &mut Block| {
+        score_out(
+            isa,
+            h,
+            d,
+            scorer,
+            f64::INFINITY,
+            usize::MAX,
+            None,
+            Residuals::Discard(buf),
+        )
+    };
     let outcome = BUF.with(|b| match b.try_borrow_mut() {
         Ok(mut buf) => run(&mut buf),
         Err(_) => run(&mut [0.0; BLOCK]),
@@ -215,8 +235,7 @@ fn score_impl<S: Scorer, const FMA: bool>(
     best_cost: f64,
     best_inliers: usize,
     sprt: Option<&Sprt>,
-    mut out: Option<&mut [f64]>,
-    buf: &mut Block,
+    mut out: Residuals<'_>,
 ) -> Outcome {
     let n = d.len();
     let t2 = scorer.threshold_sq();
@@ -229,10 +248,9 @@ fn score_impl<S: Scorer, const FMA: bool>(
     while start < n {
         let end = (start + len).min(n);
         let len_now = end - start;
-        // straight into `out` when the caller keeps the residuals, else into the block buffer
-        let dst = match out.as_deref_mut() {
-            Some(o) => &mut o[start..end],
-            None => &mut buf[..len_now],
+        let dst = match &mut out {
+            Residuals::Keep(o) => &mut o[start..end],
+            Residuals::Discard(b) => &mut b[..len_now],
         };
         residuals_impl::<FMA>(
             h,
@@ -291,29 +309,14 @@ macro_rules! isa_dispatch {
 pub(crate) use isa_dispatch;
 
 isa_dispatch! {
-    /// Score one hypothesis (row-major H in the data's frame), writing its squared residuals
-    /// to `out` (as far as it got) when given.
-    pub(crate) fn score_out<S: Scorer>(h: &[f64; 9], d: &SoaData, scorer: S, best: f64, best_inliers: usize, sprt: Option<&Sprt>, out: Option<&mut [f64]>, buf: &mut Block) -> Outcome
+    /// Score one hypothesis (row-major H in the data's frame), its squared residuals written
+    /// to `out`. It bails out once it can neither cost less than `best` nor have more inliers
+    /// than `best_inliers`, or when `sprt` rejects it.
+    pub(crate) fn score_out<S: Scorer>(h: &[f64; 9], d: &SoaData, scorer: S, best: f64, best_inliers: usize, sprt: Option<&Sprt>, out: Residuals<'_>) -> Outcome
         => score_impl;
 }
 
-/// Score one hypothesis (row-major H in the data's frame). It bails out once it can neither
-/// cost less than `best` nor have more inliers than `best_inliers`.
-#[inline]
-pub(crate) fn score<S: Scorer>(
-    isa: Isa,
-    h: &[f64; 9],
-    d: &SoaData,
-    scorer: S,
-    best: f64,
-    best_inliers: usize,
-    sprt: Option<&Sprt>,
-    buf: &mut Block,
-) -> Outcome {
-    score_out(isa, h, d, scorer, best, best_inliers, sprt, None, buf)
-}
-
-/// Score one hypothesis without SPRT, writing its squared residuals to `out` (complete when
+/// Score one hypothesis without SPRT, keeping its squared residuals in `out` (complete when
 /// the outcome is [`Outcome::Scored`]); it bails out as soon as it costs more than `best`.
 pub(crate) fn score_into<S: Scorer>(
     isa: Isa,
@@ -322,9 +325,17 @@ pub(crate) fn score_into<S: Scorer>(
     scorer: S,
     best: f64,
     out: &mut [f64],
-    buf: &mut Block,
 ) -> Outcome {
-    score_out(isa, h, d, scorer, best, usize::MAX, None, Some(out), buf)
+    score_out(
+        isa,
+        h,
+        d,
+        scorer,
+        best,
+        usize::MAX,
+        None,
+        Residuals::Keep(out),
+    )
 }
 
 #[inline(always)]
@@ -384,10 +395,17 @@ mod tests {
         let d = test_data(1000);
         let h = [1.0, 0.1, 0.02, -0.05, 0.95, 0.01, 0.01, 0.02, 1.0];
         let s = MsacScorer { threshold_sq: 0.01 };
-        let buf = &mut [0.0; BLOCK];
-        let a =
-            score_impl::<MsacScorer, false>(&h, &d, s, f64::INFINITY, usize::MAX, None, None, buf);
-        let b = score(
+        let (buf, kept) = (&mut [0.0; BLOCK], &mut vec![0.0; 1000]);
+        let a = score_impl::<MsacScorer, false>(
+            &h,
+            &d,
+            s,
+            f64::INFINITY,
+            usize::MAX,
+            None,
+            Residuals::Discard(buf),
+        );
+        let b = score_out(
             Isa::detect(),
             &h,
             &d,
@@ -395,8 +413,12 @@ mod tests {
             f64::INFINITY,
             usize::MAX,
             None,
-            buf,
+            Residuals::Keep(kept),
         );
+        // the kept residuals are the squared residuals of every point
+        let mut all = vec![0.0; 1000];
+        residuals(Isa::detect(), &h, &d, &mut all);
+        assert_eq!(*kept, all);
         match (a, b) {
             (
                 Outcome::Scored {

@@ -9,7 +9,7 @@
 use nalgebra::{SMatrix, SymmetricEigen};
 
 use super::inliers::{moments, Inliers};
-use super::kernel::{fma, isa_dispatch, residuals, Block, Isa, SoaData};
+use super::kernel::{fma, isa_dispatch, residuals, Isa, SoaData};
 use super::scorer::Scorer;
 
 /// How many refits one LO run may chain while each improves the cost.
@@ -88,7 +88,7 @@ const SPECTRUM_STEPS: [usize; 2] = [12, 20];
 /// See [`spectrum`]; `None` when a factorisation fails or a vector vanishes.
 fn spectrum_by_iteration(isa: Isa, m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 3]> {
     let rows: [[f64; 9]; 9] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
-    let l = block_solver(isa, m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
+    let l = solver_of(isa, m)?;
     let h = inverse_steps(isa, &l, *warm, INVERSE_STEPS)?;
     let orthogonal = |x: &mut [f64; 9]| {
         let c = dot9(x, &h);
@@ -182,14 +182,19 @@ fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
 /// separated, 2 reach the noise level on the synthetic and homogr data). `None` if the shifted
 /// matrix is not positive definite.
 fn inverse_iteration(isa: Isa, m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {
-    let l = block_solver(isa, m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))?;
-    inverse_steps(isa, &l, *warm, INVERSE_STEPS)
+    inverse_steps(isa, &solver_of(isa, m)?, *warm, INVERSE_STEPS)
+}
+
+/// The block solver of a normal matrix, shifted by `1e-13·trace` so that an exact (rank-8)
+/// matrix still factors and inverse iteration converges to its null vector.
+fn solver_of(isa: Isa, m: &Matrix9) -> Option<BlockSolver> {
+    block_solver(isa, m, 1e-13 * m.trace().max(f64::MIN_POSITIVE))
 }
 
 /// Solves per inverse iteration.
 const INVERSE_STEPS: usize = 2;
 
-/// `steps` normalised solves `x ← (L Lᵀ)⁻¹ x` from `x`; `None` if `x` vanishes or overflows.
+/// `steps` normalised solves `x ← M⁻¹ x` from `x`; `None` if `x` vanishes or overflows.
 fn inverse_steps(isa: Isa, l: &BlockSolver, mut x: [f64; 9], steps: usize) -> Option<[f64; 9]> {
     unit9(&mut x)?;
     for _ in 0..steps {
@@ -337,9 +342,8 @@ fn block_solve_impl<const FMA: bool>(l: &BlockSolver, b: &[f64; 9]) -> [f64; 9] 
 }
 
 /// Scratch buffers of the loop, the LO and the polish, allocated once per thread.
+#[derive(Default)]
 pub(crate) struct LoScratch {
-    /// The scoring kernel's block buffer.
-    pub block: Block,
     /// The data's rows `(x, y, u, v)` side by side, for the minimal samples' random reads
     /// (a sample touches 4 cache lines instead of 16).
     pub rows: Vec<[f64; 4]>,
@@ -353,20 +357,6 @@ pub(crate) struct LoScratch {
     pub inl_alt: Inliers,
     /// A row mask (the polish's convergence test).
     pub mask: Vec<u8>,
-}
-
-impl Default for LoScratch {
-    fn default() -> Self {
-        LoScratch {
-            block: [0.0; super::kernel::BLOCK],
-            rows: Vec::new(),
-            r2: Vec::new(),
-            r2_alt: Vec::new(),
-            inl: Inliers::default(),
-            inl_alt: Inliers::default(),
-            mask: Vec::new(),
-        }
-    }
 }
 
 impl LoScratch {
