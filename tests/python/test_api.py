@@ -91,10 +91,23 @@ def test_inputs_are_not_modified(problem: Problem) -> None:
     assert np.array_equal(src, problem.src) and np.array_equal(dst, problem.dst)
 
 
+@pytest.mark.parametrize("kind", [k for k in _variants(SQUARE) if k not in ("float32", "int")])
+def test_robust_point_inputs_in_place_or_converted(problem: Problem, kind: str) -> None:
+    # C-ordered, aligned, native float64 (N, 2) and (N, 1, 2) arrays are read in place by
+    # reading numpy's array header; every other layout is converted; all give the same bits
+    src, dst = _variants(problem.src)[kind], _variants(problem.dst)[kind]
+    assert homog.estimate_homography(src, dst) == homog.estimate_homography(problem.src, problem.dst)
+    ro = problem.src.copy()
+    ro.flags.writeable = False
+    assert homog.estimate_homography(ro, problem.dst) == homog.estimate_homography(problem.src, problem.dst)
+    view = np.ascontiguousarray(np.hstack([problem.src, problem.dst]))[:, 2:]  # strided view
+    assert homog.estimate_homography(problem.src, view) == homog.estimate_homography(problem.src, problem.dst)
+
+
 def test_arrays_read_in_place_are_released(problem: Problem) -> None:
     # estimate_homography / find_homography read C-ordered float64 arrays without a copy
-    # (numpy's read-only borrow while they run); the arrays are writable again afterwards,
-    # also after an error, and the same array may be passed twice
+    # (the array header and data are read directly, no borrow is registered); the arrays stay
+    # writable, also after an error, and the same array may be passed twice
     src = problem.src.copy()
     ref = homog.estimate_homography(src, problem.dst)
     assert np.allclose(homog.estimate_homography(src, src).H, np.eye(3), atol=1e-9)

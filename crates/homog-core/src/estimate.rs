@@ -7,10 +7,10 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    assess, cost_of, extent, lm_forward, load, normal_matrix, refit, row_mask, run, scramble,
-    spectrum, Isa, LoScratch, LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler,
-    RansacScorer, RobustMethod, RobustOptions, RobustReport, Sampler, Scorer, SoaData,
-    UniformSampler, POLISH_MAX_ROUNDS,
+    assess, cost_of, lm_forward, load, normal_matrix, refit, row_mask, run, spectrum, Isa,
+    LoScratch, LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer,
+    RobustMethod, RobustOptions, RobustReport, Sampler, Scorer, Scramble, SoaData, UniformSampler,
+    POLISH_MAX_ROUNDS,
 };
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 
@@ -70,17 +70,18 @@ pub fn estimate_homography(
     })
 }
 
-/// The loop's data (`d` ← scrambled, normalised rows) and the two similarities, or the input
-/// error: a non-finite coordinate (by index), a side whose points all coincide, or exactly
+/// The loop's data (`d` ← scrambled, normalised rows), the two similarities and the
+/// destination's bounding box (normalised frame), or the input error: a non-finite coordinate (by index), a side whose points all coincide, or exactly
 /// collinear points (every point within ~1e-9 of the spread from one line — rejected here,
 /// before the loop draws samples that can never pass the checks).
 fn prepare(
     src: &[Point2],
     dst: &[Point2],
-    order: &[usize],
+    order: Scramble,
     d: &mut SoaData,
-) -> Result<(Similarity, Similarity)> {
-    let Some(sides) = load(Isa::detect(), src, dst, order, d) else {
+    rows: &mut Vec<[f64; 4]>,
+) -> Result<(Similarity, Similarity, [f64; 2])> {
+    let Some(loaded) = load(src, dst, order, d, rows) else {
         check_finite_points(src, "src")?;
         check_finite_points(dst, "dst")?;
         return Err(Error::degenerate(
@@ -98,15 +99,15 @@ fn prepare(
         }
         Ok(t)
     };
-    let [s, t] = sides;
-    Ok((check(s, "source")?, check(t, "destination")?))
+    let [s, t] = loaded.sides;
+    Ok((check(s, "source")?, check(t, "destination")?, loaded.extent))
 }
 
 /// Per-thread buffers of [`estimate_homography`].
 #[derive(Default)]
 struct Workspace {
     d: SoaData,
-    order: Vec<usize>,
+    row_of: Vec<usize>,
     ranked: Vec<usize>,
     scratch: LoScratch,
 }
@@ -140,28 +141,33 @@ fn solve(
     let n = src.len();
     let Workspace {
         d,
-        order,
+        row_of,
         ranked,
         scratch,
     } = ws;
-    // The rows are the input in a fixed scrambled order (`order[k]` is the input index of row
-    // k; see `scramble`).
-    scramble(n, order);
-    let (ts, td) = &prepare(src, dst, order, d)?;
+    // The rows are the input in a fixed scrambled order (see `Scramble`).
+    let order = Scramble::new(n);
+    let (ts, td, [width, height]) = prepare(src, dst, order, d, &mut scratch.rows)?;
+    let (ts, td) = (&ts, &td);
     if let Some(q) = opts.quality {
         // PROSAC draws by rank (best first): `ranked[r]` is the row of the match of rank r —
         // the rows sorted by their match's quality, ties by input index.
+        row_of.clear();
+        row_of.resize(n, 0);
+        for (k, i) in order.inputs().enumerate() {
+            row_of[i] = k;
+        }
+        // input indices by quality, then their rows
         ranked.clear();
         ranked.extend(0..n);
-        ranked.sort_by(|&a, &b| {
-            let (i, j) = (order[a], order[b]);
-            q[j].total_cmp(&q[i]).then(i.cmp(&j))
-        });
+        ranked.sort_by(|&i, &j| q[j].total_cmp(&q[i]).then(i.cmp(&j)));
+        for r in ranked.iter_mut() {
+            *r = row_of[*r];
+        }
     }
     scratch.resize(d);
     let t_n = opts.threshold * td.scale;
     let t2 = t_n * t_n;
-    let [width, height] = extent(&d.u, &d.v);
     let cfg = LoopConfig {
         confidence: opts.confidence,
         max_iterations: opts.max_iterations,
@@ -193,7 +199,7 @@ fn solve(
 /// Everything the loop and the polish need, resolved once.
 struct Run<'a> {
     d: &'a SoaData,
-    order: &'a [usize],
+    order: Scramble,
     ranked: &'a [usize],
     cfg: &'a LoopConfig,
     opts: &'a RobustOptions<'a>,

@@ -124,12 +124,21 @@ pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Point2>> {
     )
 }
 
-/// An `(N, 2)` or `(N, 1, 2)` point array borrowed in place when it is a C-contiguous, aligned
-/// float64 array (the common case: no copy), else converted like [`points`]. The borrow is
-/// numpy's read-only one: Rust code cannot take a writable view of it meanwhile.
+/// An `(N, 2)` or `(N, 1, 2)` point array read in place when it is a C-contiguous, aligned,
+/// native-endian float64 array (the common case: no copy), else converted like [`points`].
+///
+/// The in-place case reads the array's header fields (type number, byte order, flags, shape)
+/// and its data pointer directly, without numpy's C API and without rust-numpy's borrow
+/// tracking (a process-wide hash map under a mutex, with an allocation per borrowed array):
+/// right after other libraries' calls those code paths are out of the caches and cost more
+/// than the whole read (measured: 1.2–2.3 µs of a 20 µs call at N = 200). What this gives
+/// up is rust-numpy's check that no *other Rust extension* holds a mutable borrow of the same
+/// array while the GIL is released; Python code writing the array from another thread
+/// meanwhile was never prevented (numpy does not consult those flags), and OpenCV and pybind11
+/// extensions read their arguments the same way.
 pub enum PointsArg<'py> {
-    /// The caller's array, read in place.
-    Borrowed(numpy::PyReadonlyArrayDyn<'py, f64>),
+    /// The caller's array (kept alive by this reference), read in place.
+    Borrowed(Bound<'py, PyUntypedArray>),
     /// A converted copy.
     Owned(Vec<Point2>),
 }
@@ -137,31 +146,38 @@ pub enum PointsArg<'py> {
 impl<'py> PointsArg<'py> {
     /// Read `obj` (named `name` in errors).
     pub fn new(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Self> {
-        if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
-            let shape_ok = matches!(a.shape(), [_, 2] | [_, 1, 2]);
-            if shape_ok && a.is_c_contiguous() && a.is_aligned() {
-                if let Ok(ro) = a.try_readonly() {
-                    let castable = ro
-                        .as_slice()
-                        .is_ok_and(|f| bytemuck::try_cast_slice::<f64, Point2>(f).is_ok());
-                    if castable {
-                        return Ok(PointsArg::Borrowed(ro));
-                    }
-                }
+        if let Ok(a) = obj.cast::<PyUntypedArray>() {
+            let dtype = a.dtype();
+            let in_place = dtype.num() == numpy::npyffi::NPY_TYPES::NPY_DOUBLE as std::ffi::c_int
+                && dtype.is_native_byteorder() != Some(false)
+                && matches!(a.shape(), [_, 2] | [_, 1, 2])
+                && a.is_c_contiguous()
+                && a.is_aligned();
+            if in_place {
+                return Ok(PointsArg::Borrowed(a.clone()));
             }
         }
         points(obj, name).map(PointsArg::Owned)
     }
 
     /// The points.
+    #[allow(unsafe_code, clippy::cast_ptr_alignment)] // aligned: numpy's ALIGNED flag, checked
     pub fn as_slice(&self) -> &[Point2] {
         match self {
-            // `new` checked that both succeed
-            PointsArg::Borrowed(ro) => ro
-                .as_slice()
-                .ok()
-                .and_then(|f| bytemuck::try_cast_slice(f).ok())
-                .unwrap_or(&[]),
+            PointsArg::Borrowed(a) => {
+                let n = a.shape()[0];
+                if n == 0 {
+                    return &[];
+                }
+                // SAFETY: `new` checked that the array holds native-endian float64 in one
+                // C-contiguous, aligned block of shape (n, 2) or (n, 1, 2), i.e. 2·n values
+                // from its data pointer (non-null for n > 0); the array object, which owns or
+                // keeps alive that block, is referenced by `self` for the slice's lifetime.
+                let flat = unsafe {
+                    std::slice::from_raw_parts((*a.as_array_ptr()).data as *const f64, 2 * n)
+                };
+                bytemuck::cast_slice(flat)
+            }
             PointsArg::Owned(v) => v,
         }
     }

@@ -4,6 +4,7 @@
 //! the inliers only, with unit-stride vectorised loops, instead of over all N points with a mask.
 
 use super::kernel::{fma, Isa, SoaData};
+use super::prepare::Scramble;
 use super::scorer::Scorer;
 #[cfg(target_arch = "x86_64")]
 use super::simd;
@@ -129,13 +130,16 @@ impl Inliers {
         })
     }
 
-    /// The inlier mask in input order, where row `k` holds input `order[k]` (branch-free:
-    /// one store per row).
-    pub fn input_mask(&self, order: &[usize]) -> Vec<bool> {
+    /// The inlier mask in input order, where row `k` holds input `order`'s k-th (branch-free:
+    /// one store per row, four rows per mask byte).
+    pub fn input_mask(&self, order: Scramble) -> Vec<bool> {
         let n = self.rows_n;
         let mut out = vec![false; n];
-        for (k, &i) in order[..n].iter().enumerate() {
-            out[i] = (self.mask[k / 4] >> (k % 4)) & 1 != 0;
+        let mut inputs = order.inputs();
+        for &m in &self.mask[..n.div_ceil(4)] {
+            for (b, i) in (0..4).zip(inputs.by_ref()) {
+                out[i] = (m >> b) & 1 != 0;
+            }
         }
         out
     }
@@ -313,9 +317,13 @@ mod tests {
             assert_eq!(m.mark_rows(isa, &r2, 1.0), 4);
             assert!(m.same_rows(&s), "{isa:?}");
         }
-        let order: Vec<usize> = (0..n as usize).rev().collect();
-        let want: Vec<bool> = (0..n).map(|i| (n - 1 - i) % 3 == 0).collect();
-        assert_eq!(s.input_mask(&order), want);
+        // rows 0, 3, 6, 9 are inliers; row k holds input `order`'s k-th
+        let order = Scramble::new(n as usize);
+        let mut want = vec![false; n as usize];
+        for (k, i) in order.inputs().enumerate() {
+            want[i] = k % 3 == 0;
+        }
+        assert_eq!(s.input_mask(order), want);
         assert_eq!(&s.u[..4], &[0.0, 9.0, 18.0, 27.0]);
         // moments equal the direct sums, on both kernels
         for isa in [Isa::Baseline, Isa::detect()] {

@@ -360,14 +360,11 @@ pub(crate) struct LoScratch {
 }
 
 impl LoScratch {
-    /// Size every buffer for the data `d` (and copy its rows), reusing the allocations of an
-    /// earlier run.
+    /// Size every buffer for the data `d` (whose [`rows`](Self::rows) `prepare::load` wrote),
+    /// reusing the allocations of an earlier run.
     pub fn resize(&mut self, d: &SoaData) {
         let n = d.len();
-        self.rows.clear();
-        let cols = d.x.iter().zip(&d.y).zip(d.u.iter().zip(&d.v));
-        self.rows
-            .extend(cols.map(|((&x, &y), (&u, &v))| [x, y, u, v]));
+        debug_assert_eq!(self.rows.len(), n);
         // every entry is written before it is read: no need to clear
         for r in [&mut self.r2, &mut self.r2_alt] {
             r.resize(n, 0.0);

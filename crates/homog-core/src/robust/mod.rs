@@ -9,7 +9,7 @@
 //! | verification | `sprt.rs`, `kernel.rs` | SPRT + exact early bail, runtime-dispatched AVX2 kernel |
 //! | local optimisation | `local_opt.rs` | iterated weighted DLT on each new best |
 //! | termination | `termination.rs` | adaptive by confidence, capped by `max_iterations` |
-//! | data | `prepare.rs` | scrambled rows, SoA, Hartley-normalised in one read of the input |
+//! | data | `prepare.rs` | scrambled rows, SoA, Hartley-normalised: a moments pass, then one gather |
 //! | polish | `estimate.rs` | DLT refits until the inlier set is stable, then LM |
 //! | degeneracy | `degeneracy.rs` | off-line count, DLT conditioning, spread |
 //!
@@ -44,7 +44,7 @@ pub use options::{
     DEFAULT_MAX_ITERATIONS, DEFAULT_THRESHOLD,
 };
 pub(crate) use polish::lm_forward;
-pub(crate) use prepare::{extent, load, scramble};
+pub(crate) use prepare::{load, Scramble};
 pub use report::{Degeneracy, RobustReport, StopReason};
 pub use sampler::{ProsacSampler, Rng, Sampler, UniformSampler, PROSAC_T_N};
 pub use scorer::{MagsacScorer, MsacScorer, RansacScorer, Scorer};

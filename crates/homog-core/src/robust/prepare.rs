@@ -1,10 +1,11 @@
 //! The loop's copy of the data: the correspondences in a fixed scrambled row order, as
 //! structure of arrays, each side normalised (centroid at the origin, RMS distance √2:
-//! Hartley's normalisation without a square root per point) — built in one gathering pass and
-//! three unit-stride (vectorised) passes per side, which also check finiteness and measure
-//! the scatter's flatness, so the input is read once instead of once per check.
+//! Hartley's normalisation without a square root per point) — built in two passes: one
+//! front to back over the input for each side's moments (which also checks finiteness,
+//! measures the scatter's flatness and the destination's bounding box, and brings the input
+//! into the cache), then one gathering the rows already normalised.
 
-use super::kernel::{isa_dispatch, Isa, SoaData};
+use super::kernel::SoaData;
 use crate::normalize::Similarity;
 use crate::types::Point2;
 
@@ -12,188 +13,352 @@ use crate::types::Point2;
 /// points coincide.
 pub(crate) type Side = Option<(Similarity, f64)>;
 
-/// `order` ← a permutation of `0..n` that scatters every run of consecutive inputs evenly
-/// over the rows: row k holds input `k·a mod n` for a stride `a ≈ 0.618·n` coprime to `n`
-/// (a Weyl sequence: no input block stays together, and no random numbers are spent).
+/// The loop's row order: a permutation of `0..n` that scatters every run of consecutive
+/// inputs evenly over the rows — row k holds input `k·a mod n` for a stride `a ≈ 0.618·n`
+/// coprime to `n` (a Weyl sequence: no input block stays together, and no random numbers
+/// are spent). Nothing is stored: [`Scramble::inputs`] walks it.
 ///
 /// SPRT and the early bail read the rows front to back and assume they come in no particular
 /// order, but matches often arrive grouped (outliers first, sorted by image position, by
 /// track…), and a block of outliers at the front would reject every model.
-pub(crate) fn scramble(n: usize, order: &mut Vec<usize>) {
-    fn gcd(mut a: usize, mut b: usize) -> usize {
-        while b != 0 {
-            (a, b) = (b, a % b);
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Scramble {
+    n: usize,
+    stride: usize,
+}
+
+impl Scramble {
+    /// The order of `n` rows.
+    pub(crate) fn new(n: usize) -> Self {
+        fn gcd(mut a: usize, mut b: usize) -> usize {
+            while b != 0 {
+                (a, b) = (b, a % b);
+            }
+            a
         }
-        a
-    }
-    let mut a = ((n as f64 * 0.618_033_988_749_895) as usize).max(1);
-    while gcd(a, n) != 1 {
-        a += 1;
-    }
-    order.resize(n, 0);
-    let mut j = 0usize;
-    for o in order.iter_mut() {
-        *o = j;
-        j += a;
-        if j >= n {
-            j -= n;
+        let mut stride = ((n as f64 * 0.618_033_988_749_895) as usize).max(1);
+        while gcd(stride, n) > 1 {
+            stride += 1;
         }
+        Scramble { n, stride }
+    }
+
+    /// The input index of each row, rows in order.
+    pub(crate) fn inputs(self) -> impl Iterator<Item = usize> {
+        let Scramble { n, stride } = self;
+        let mut j = 0usize;
+        (0..n).map(move |_| {
+            let i = j;
+            j += stride;
+            if j >= n {
+                j -= n;
+            }
+            i
+        })
     }
 }
 
-/// Fill `d` with row k = input `order[k]`, each side moved to its centroid and scaled to an
-/// RMS distance of √2 (exactly `scale·(p − centre)`, as [`Similarity::apply`]). `None` when a
-/// coordinate — or a sum of them — is not finite (the caller then finds and reports it);
-/// otherwise the source's and the destination's [`Side`].
+/// What [`load`] measured of the input.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Loaded {
+    /// The source's and the destination's [`Side`].
+    pub sides: [Side; 2],
+    /// Width and height of the destination points' bounding box in the normalised frame
+    /// (zero when that side's points coincide).
+    pub extent: [f64; 2],
+}
+
+/// Fill `d` with row k = input `order`'s k-th, each side moved to its centroid and scaled to
+/// an RMS distance of √2 (exactly `scale·(p − centre)`, as [`Similarity::apply`]), and `rows`
+/// with the same rows side by side, `[x, y, u, v]` (what the minimal samples read: half a
+/// cache line per point); neither is written when a side's points all coincide. `None` when a coordinate — or a sum of
+/// them — is not finite (the caller then finds and reports it).
 pub(crate) fn load(
-    isa: Isa,
     src: &[Point2],
     dst: &[Point2],
-    order: &[usize],
+    order: Scramble,
     d: &mut SoaData,
-) -> Option<[Side; 2]> {
-    let n = order.len();
-    // The centroids first, reading the input front to back: it checks finiteness and brings
-    // the input into this core's cache (hardware-prefetched) for the gather below, whose reads
-    // are scattered — a batch worker reads items another thread converted, and a scattered
-    // read of those misses to the other core every time.
-    let (cs, cd) = (centroid(src)?, centroid(dst)?);
+    rows: &mut Vec<[f64; 4]>,
+) -> Option<Loaded> {
+    let n = src.len();
+    let (ms, md) = (moments(src)?, moments(dst)?);
+    let sides = [ms.side(n), md.side(n)];
+    let [Some((s, _)), Some((t, _))] = sides else {
+        return Some(Loaded {
+            sides,
+            extent: [0.0; 2],
+        });
+    };
     for c in [&mut d.x, &mut d.y, &mut d.u, &mut d.v] {
         c.resize(n, 0.0);
     }
-    let (x, y, u, v) = (&mut d.x[..n], &mut d.y[..n], &mut d.u[..n], &mut d.v[..n]);
     // One pass for all four columns, writing the rows in order and gathering the (now cached)
-    // input: faster than reading it front to back and scattering the rows, 1.3 against 2.3 µs
-    // at N = 1000.
-    let cols = x
-        .iter_mut()
-        .zip(y.iter_mut())
-        .zip(u.iter_mut().zip(v.iter_mut()));
-    for (((xk, yk), (uk, vk)), &i) in cols.zip(order) {
-        let (p, q) = (src[i], dst[i]);
-        (*xk, *yk, *uk, *vk) = (p.x, p.y, q.x, q.y);
-    }
-    Some([
-        normalise_side(isa, &mut d.x, &mut d.y, cs)?,
-        normalise_side(isa, &mut d.u, &mut d.v, cd)?,
-    ])
+    // input: faster than reading it front to back and scattering the rows (1.3 against
+    // 2.3 µs at N = 1000, measured with the normalisation in passes of its own).
+    rows.resize(n, [0.0; 4]);
+    let cols = [&mut d.x[..n], &mut d.y[..n], &mut d.u[..n], &mut d.v[..n]];
+    gather(src, dst, order, [&s, &t], cols, &mut rows[..n]);
+    let [w, h] = md.size();
+    Some(Loaded {
+        sides,
+        extent: [t.scale * w, t.scale * h],
+    })
 }
 
-/// Points per step of [`centroid`], each summed in its own (x, y) lane pair: four
-/// independent chains of vector adds (two were latency-bound).
-const CENTROID_LANES: usize = 8;
-
-/// The centroid of `p`; `None` when a sum is not finite.
-fn centroid(p: &[Point2]) -> Option<[f64; 2]> {
-    let mut acc = [[0.0f64; 2]; CENTROID_LANES];
-    let chunks = p.chunks_exact(CENTROID_LANES);
-    let tail = chunks.remainder();
-    for ch in chunks {
-        for l in 0..CENTROID_LANES {
-            acc[l][0] += ch[l].x;
-            acc[l][1] += ch[l].y;
-        }
-    }
-    for (l, q) in tail.iter().enumerate() {
-        acc[l][0] += q.x;
-        acc[l][1] += q.y;
-    }
-    let sx = acc.iter().map(|a| a[0]).sum::<f64>();
-    let sy = acc.iter().map(|a| a[1]).sum::<f64>();
-    let n = p.len() as f64;
-    (sx.is_finite() && sy.is_finite()).then(|| [sx / n, sy / n])
+/// One side's moments about its first point `p0` (shifting by a point of the set keeps the
+/// centred moments derived from them accurate for data far from the origin), and its
+/// bounding box.
+#[derive(Debug, Clone, Copy)]
+struct Moments {
+    p0: [f64; 2],
+    /// `Σ (p − p0)`.
+    s: [f64; 2],
+    /// `Σ dx², Σ dx·dy, Σ dy²` of `d = p − p0`.
+    q: [f64; 3],
+    lo: [f64; 2],
+    hi: [f64; 2],
 }
 
-isa_dispatch! {
-    /// Hartley-normalise one side in place about its centroid `c`; `None` when a moment is not
-    /// finite.
-    fn normalise_side(x: &mut [f64], y: &mut [f64], c: [f64; 2]) -> Option<Side> => normalise_side_impl;
+impl Moments {
+    /// Hartley similarity and flatness of the side (`n` points).
+    fn side(&self, n: usize) -> Side {
+        let nf = n as f64;
+        let [sx, sy] = self.s;
+        let [qxx, qxy, qyy] = self.q;
+        let (ex, ey) = (sx / nf, sy / nf);
+        // (rounding may leave a tiny negative square sum when the points nearly coincide)
+        let centred = [
+            (qxx - sx * ex).max(0.0),
+            qxy - sx * ey,
+            (qyy - sy * ey).max(0.0),
+        ];
+        Similarity::rms_with_flatness(n, [self.p0[0] + ex, self.p0[1] + ey], centred)
+    }
+
+    /// Width and height of the bounding box.
+    fn size(&self) -> [f64; 2] {
+        [
+            (self.hi[0] - self.lo[0]).max(0.0),
+            (self.hi[1] - self.lo[1]).max(0.0),
+        ]
+    }
 }
 
-/// Width and height of the bounding box of `(u, v)`, by lane-wise compare-selects (the data
-/// are finite here; `f64::min` would add NaN handling that keeps the loop scalar).
-pub(crate) fn extent(u: &[f64], v: &[f64]) -> [f64; 2] {
-    let side = |a: &[f64]| {
-        let (mut lo, mut hi) = ([f64::INFINITY; L], [f64::NEG_INFINITY; L]);
-        let chunks = a.chunks_exact(L);
-        for &t in chunks.remainder() {
-            lo[0] = if t < lo[0] { t } else { lo[0] };
-            hi[0] = if t > hi[0] { t } else { hi[0] };
-        }
-        for ch in chunks {
-            for l in 0..L {
-                lo[l] = if ch[l] < lo[l] { ch[l] } else { lo[l] };
-                hi[l] = if ch[l] > hi[l] { ch[l] } else { hi[l] };
-            }
-        }
-        let lo = lo
-            .iter()
-            .fold(f64::INFINITY, |m, &t| if t < m { t } else { m });
-        let hi = hi
-            .iter()
-            .fold(f64::NEG_INFINITY, |m, &t| if t > m { t } else { m });
-        (hi - lo).max(0.0)
-    };
-    [side(u), side(v)]
-}
-
-/// Lanes of the vectorised passes.
-const L: usize = 4;
-
-#[inline(always)]
-fn normalise_side_impl<const FMA: bool>(x: &mut [f64], y: &mut [f64], c: [f64; 2]) -> Option<Side> {
-    let n = x.len();
-    let y = &mut y[..n];
-    // centre in place, with the scatter
-    let split = n - n % L;
-    let mut m = centre_lanes::<FMA>(&mut x[..split], &mut y[..split], c);
-    for (a, b) in x[split..].iter_mut().zip(y[split..].iter_mut()) {
-        let (dx, dy) = (*a - c[0], *b - c[1]);
-        *a = dx;
-        *b = dy;
-        m[0] += dx * dx;
-        m[1] += dx * dy;
-        m[2] += dy * dy;
-    }
-    if !m.iter().all(|v| v.is_finite()) {
-        return None;
-    }
-    let side = Similarity::rms_with_flatness(n, c, m);
-    if let Some((t, _)) = side {
-        // two loops: a chained iterator does not vectorise
-        for a in x.iter_mut() {
-            *a *= t.scale;
-        }
-        for a in y.iter_mut() {
-            *a *= t.scale;
-        }
-    }
-    Some(side)
-}
-
-/// The centring pass over a multiple of `L` entries: `x −= c[0]`, `y −= c[1]` in place and
-/// `[Σdx², Σdx·dy, Σdy²]` — hand-written AVX2 on that path (LLVM pairs x with y instead of
-/// vectorising across points here: 13 instructions per point against 2.5).
-#[inline(always)]
-#[allow(unsafe_code)]
-fn centre_lanes<const FMA: bool>(x: &mut [f64], y: &mut [f64], c: [f64; 2]) -> [f64; 3] {
+/// [`Moments`] of a non-empty point set, read front to back; `None` when a sum is not finite.
+fn moments(p: &[Point2]) -> Option<Moments> {
     #[cfg(target_arch = "x86_64")]
-    if FMA {
-        // SAFETY: the FMA instantiation only runs after AVX2 + FMA were detected.
-        return unsafe { super::simd::centre(x, y, c) };
+    let m = sse2::moments(p);
+    #[cfg(not(target_arch = "x86_64"))]
+    let m = moments_portable(p);
+    let finite = m.s.iter().chain(&m.q).all(|v| v.is_finite());
+    finite.then_some(m)
+}
+
+/// [`moments`] in plain Rust (the reference for the SSE2 version, and other architectures').
+#[cfg(any(test, not(target_arch = "x86_64")))]
+fn moments_portable(p: &[Point2]) -> Moments {
+    let p0 = [p[0].x, p[0].y];
+    let mut m = Moments {
+        p0,
+        s: [0.0; 2],
+        q: [0.0; 3],
+        lo: p0,
+        hi: p0,
+    };
+    for a in p {
+        let (dx, dy) = (a.x - p0[0], a.y - p0[1]);
+        m.s[0] += dx;
+        m.s[1] += dy;
+        m.q[0] += dx * dx;
+        m.q[1] += dx * dy;
+        m.q[2] += dy * dy;
+        m.lo = [m.lo[0].min(a.x), m.lo[1].min(a.y)];
+        m.hi = [m.hi[0].max(a.x), m.hi[1].max(a.y)];
     }
-    let (mut xx, mut xy, mut yy) = ([0.0f64; L], [0.0f64; L], [0.0f64; L]);
-    for (xc, yc) in x.chunks_exact_mut(L).zip(y.chunks_exact_mut(L)) {
-        for l in 0..L {
-            let (dx, dy) = (xc[l] - c[0], yc[l] - c[1]);
-            xc[l] = dx;
-            yc[l] = dy;
-            xx[l] += dx * dx;
-            xy[l] += dx * dy;
-            yy[l] += dy * dy;
+    m
+}
+
+/// The gathering pass of [`load`]: row k of the columns and of `rows` ← input `order`'s
+/// k-th, normalised.
+fn gather(
+    src: &[Point2],
+    dst: &[Point2],
+    order: Scramble,
+    sim: [&Similarity; 2],
+    cols: [&mut [f64]; 4],
+    rows: &mut [[f64; 4]],
+) {
+    #[cfg(target_arch = "x86_64")]
+    sse2::gather(src, dst, order, sim, cols, rows);
+    #[cfg(not(target_arch = "x86_64"))]
+    gather_portable(src, dst, order, sim, cols, rows);
+}
+
+/// [`gather`] in plain Rust.
+#[cfg(any(test, not(target_arch = "x86_64")))]
+fn gather_portable(
+    src: &[Point2],
+    dst: &[Point2],
+    order: Scramble,
+    [s, t]: [&Similarity; 2],
+    [x, y, u, v]: [&mut [f64]; 4],
+    rows: &mut [[f64; 4]],
+) {
+    for (k, i) in order.inputs().enumerate() {
+        let (p, q) = (src[i], dst[i]);
+        x[k] = s.scale * (p.x - s.centre.x);
+        y[k] = s.scale * (p.y - s.centre.y);
+        u[k] = t.scale * (q.x - t.centre.x);
+        v[k] = t.scale * (q.y - t.centre.y);
+        rows[k] = [x[k], y[k], u[k], v[k]];
+    }
+}
+
+/// The passes of [`load`] with SSE2 (part of x86-64): a point is one register `[x, y]`, so
+/// the moments take 7 instructions a point (LLVM left the portable loop scalar) and the gather
+/// normalises two rows with two subtractions, two multiplications and two unpacks per side.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod sse2 {
+    use super::{Moments, Scramble};
+    use crate::normalize::Similarity;
+    use crate::types::Point2;
+    use std::arch::x86_64::{
+        __m128d, _mm_add_pd, _mm_loadu_pd, _mm_max_pd, _mm_min_pd, _mm_mul_pd, _mm_set1_pd,
+        _mm_set_pd, _mm_setzero_pd, _mm_shuffle_pd, _mm_storeu_pd, _mm_sub_pd, _mm_unpackhi_pd,
+        _mm_unpacklo_pd,
+    };
+
+    /// `[p.x, p.y]`.
+    #[inline(always)]
+    fn load(p: &Point2) -> __m128d {
+        let c: &[f64] = p.coords.as_slice();
+        // SAFETY: `c` holds the point's 2 f64; SSE2 is part of x86-64.
+        unsafe { _mm_loadu_pd(c.as_ptr()) }
+    }
+
+    /// Both lanes of `a`.
+    #[inline(always)]
+    fn lanes(a: __m128d) -> [f64; 2] {
+        let mut o = [0.0f64; 2];
+        // SAFETY: `o` holds 2 f64.
+        unsafe { _mm_storeu_pd(o.as_mut_ptr(), a) };
+        o
+    }
+
+    pub(super) fn moments(p: &[Point2]) -> Moments {
+        let o = load(&p[0]);
+        // SAFETY (every intrinsic below): SSE2 is part of x86-64; no memory is accessed.
+        let zero = unsafe { _mm_setzero_pd() };
+        // two chains of each sum (even and odd points): the adds are latency-bound
+        let (mut s, mut q, mut c) = ([zero; 2], [zero; 2], [zero; 2]);
+        let (mut lo, mut hi) = ([o; 2], [o; 2]);
+        let mut add = |l: usize, a: &Point2| unsafe {
+            let v = load(a);
+            let d = _mm_sub_pd(v, o);
+            s[l] = _mm_add_pd(s[l], d);
+            q[l] = _mm_add_pd(q[l], _mm_mul_pd(d, d));
+            c[l] = _mm_add_pd(c[l], _mm_mul_pd(d, _mm_shuffle_pd::<1>(d, d)));
+            lo[l] = _mm_min_pd(lo[l], v);
+            hi[l] = _mm_max_pd(hi[l], v);
+        };
+        let pairs = p.chunks_exact(2);
+        let tail = pairs.remainder();
+        for pair in pairs {
+            add(0, &pair[0]);
+            add(1, &pair[1]);
+        }
+        if let [a] = tail {
+            add(0, a);
+        }
+        // SAFETY: as above.
+        let (s, q, c, lo, hi) = unsafe {
+            (
+                lanes(_mm_add_pd(s[0], s[1])),
+                lanes(_mm_add_pd(q[0], q[1])),
+                lanes(_mm_add_pd(c[0], c[1])),
+                lanes(_mm_min_pd(lo[0], lo[1])),
+                lanes(_mm_max_pd(hi[0], hi[1])),
+            )
+        };
+        Moments {
+            p0: lanes(o),
+            s,
+            q: [q[0], c[0], q[1]],
+            lo,
+            hi,
         }
     }
-    [xx, xy, yy].map(|a| a.iter().sum::<f64>())
+
+    pub(super) fn gather(
+        src: &[Point2],
+        dst: &[Point2],
+        order: Scramble,
+        [s, t]: [&Similarity; 2],
+        [x, y, u, v]: [&mut [f64]; 4],
+        rows: &mut [[f64; 4]],
+    ) {
+        let Scramble { n, stride } = order;
+        assert!(src.len() == n && dst.len() == n && stride <= n.max(1));
+        assert!([x.len(), y.len(), u.len(), v.len(), rows.len()] == [n; 5]);
+        let (ps, pd) = (src.as_ptr(), dst.as_ptr());
+        // SAFETY (every intrinsic below): SSE2 is part of x86-64; memory is accessed only
+        // through the pointers below.
+        let (cs, ss, ct, st) = unsafe {
+            (
+                _mm_set_pd(s.centre.y, s.centre.x),
+                _mm_set1_pd(s.scale),
+                _mm_set_pd(t.centre.y, t.centre.x),
+                _mm_set1_pd(t.scale),
+            )
+        };
+        // SAFETY: `i < n` (below), and a `Point2` is 2 contiguous f64.
+        let norm = |p: *const Point2, i: usize, c: __m128d, sc: __m128d| unsafe {
+            _mm_mul_pd(sc, _mm_sub_pd(_mm_loadu_pd(p.add(i).cast::<f64>()), c))
+        };
+        // the Weyl walk `j ← (j + stride) mod n` stays below n (stride ≤ n); no bounds checks
+        let mut j = 0usize;
+        let mut next = || {
+            let i = j;
+            j += stride;
+            if j >= n {
+                j -= n;
+            }
+            i
+        };
+        let (px, py, pu, pv) = (
+            x.as_mut_ptr(),
+            y.as_mut_ptr(),
+            u.as_mut_ptr(),
+            v.as_mut_ptr(),
+        );
+        let pr = rows.as_mut_ptr().cast::<f64>();
+        let mut k = 0;
+        while k + 2 <= n {
+            let (i1, i2) = (next(), next());
+            let (a, b) = (norm(ps, i1, cs, ss), norm(ps, i2, cs, ss));
+            let (e, f) = (norm(pd, i1, ct, st), norm(pd, i2, ct, st));
+            // SAFETY: `k + 2 ≤ n`, the columns' length.
+            unsafe {
+                _mm_storeu_pd(px.add(k), _mm_unpacklo_pd(a, b));
+                _mm_storeu_pd(py.add(k), _mm_unpackhi_pd(a, b));
+                _mm_storeu_pd(pu.add(k), _mm_unpacklo_pd(e, f));
+                _mm_storeu_pd(pv.add(k), _mm_unpackhi_pd(e, f));
+                // `rows[k]` = [a, e], `rows[k + 1]` = [b, f]
+                _mm_storeu_pd(pr.add(4 * k), a);
+                _mm_storeu_pd(pr.add(4 * k + 2), e);
+                _mm_storeu_pd(pr.add(4 * k + 4), b);
+                _mm_storeu_pd(pr.add(4 * k + 6), f);
+            }
+            k += 2;
+        }
+        if k < n {
+            let i = next();
+            let ([a0, a1], [e0, e1]) = (lanes(norm(ps, i, cs, ss)), lanes(norm(pd, i, ct, st)));
+            (x[k], y[k], u[k], v[k]) = (a0, a1, e0, e1);
+            rows[k] = [a0, a1, e0, e1];
+        }
+    }
 }
 
 #[cfg(test)]
@@ -223,21 +388,32 @@ mod tests {
     }
 
     #[test]
-    fn load_centres_and_scales_both_sides_on_both_paths() {
+    fn load_centres_and_scales_both_sides() {
         for n in [4usize, 5, 7, 200, 1001] {
             let src = pts(n, |i| ((i * 37 % 641) as f64, (i * 91 % 479) as f64 + 0.25));
             let dst = pts(n, |i| (3.0 * i as f64 - 7.0, (i * i % 97) as f64));
-            let mut order = Vec::new();
-            scramble(n, &mut order);
+            let order = Scramble::new(n);
+            let inputs: Vec<usize> = order.inputs().collect();
             let mut seen = vec![false; n];
-            for &i in &order {
+            for &i in &inputs {
                 seen[i] = true;
             }
             assert!(seen.iter().all(|&b| b), "a permutation");
-            for isa in [Isa::Baseline, Isa::detect()] {
+            {
                 let mut d = SoaData::default();
-                let [s, t] = load(isa, &src, &dst, &order, &mut d).unwrap();
+                let mut rows = Vec::new();
+                let loaded = load(&src, &dst, order, &mut d, &mut rows).unwrap();
+                let [s, t] = loaded.sides;
                 let (s, t) = (s.unwrap(), t.unwrap());
+                // the destination's bounding box, normalised
+                let side = |f: fn(&Point2) -> f64| {
+                    let v = dst.iter().map(|q| f(&t.0.apply(*q)));
+                    v.clone().fold(f64::MIN, f64::max) - v.fold(f64::MAX, f64::min)
+                };
+                let want = [side(|q| q.x), side(|q| q.y)];
+                for (e, w) in loaded.extent.iter().zip(want) {
+                    assert!((e - w).abs() < 1e-12 * w.max(1.0), "{e} {w}");
+                }
                 assert!((s.1 - flatness(&src)).abs() < 1e-12);
                 assert!((t.1 - flatness(&dst)).abs() < 1e-12);
                 for (sim, p) in [(s.0, &src), (t.0, &dst)] {
@@ -249,9 +425,10 @@ mod tests {
                     let ms = q.iter().map(|b| b.coords.norm_squared()).sum::<f64>() / n as f64;
                     assert!(c.norm() < 1e-9 && (ms - 2.0).abs() < 1e-12);
                 }
-                for (k, &i) in order.iter().enumerate() {
+                for (k, &i) in inputs.iter().enumerate() {
                     let (p, q) = (s.0.apply(src[i]), t.0.apply(dst[i]));
                     assert_eq!((d.x[k], d.y[k], d.u[k], d.v[k]), (p.x, p.y, q.x, q.y));
+                    assert_eq!(rows[k], [p.x, p.y, q.x, q.y]);
                 }
             }
         }
@@ -259,17 +436,68 @@ mod tests {
 
     #[test]
     fn load_reports_non_finite_and_coincident_sides() {
-        let mut order = Vec::new();
-        scramble(6, &mut order);
+        let order = Scramble::new(6);
         let good = pts(6, |i| (i as f64, (i * i) as f64));
         let mut bad = good.clone();
         bad[3].y = f64::NAN;
         let mut d = SoaData::default();
-        assert!(load(Isa::detect(), &good, &bad, &order, &mut d).is_none());
-        let huge = pts(6, |_| (1e308, 1e308));
-        assert!(load(Isa::detect(), &huge, &good, &order, &mut d).is_none());
+        assert!(load(&good, &bad, order, &mut d, &mut Vec::new()).is_none());
+        // differences (and sums) overflow; the same huge point six times merely coincides
+        let huge = pts(6, |i| (if i % 2 == 0 { 1e308 } else { -1e308 }, 1.0));
+        assert!(load(&huge, &good, order, &mut d, &mut Vec::new()).is_none());
         let same = pts(6, |_| (5.0, 5.0));
-        let [s, t] = load(Isa::detect(), &same, &good, &order, &mut d).unwrap();
+        let [s, t] = load(&same, &good, order, &mut d, &mut Vec::new())
+            .unwrap()
+            .sides;
         assert!(s.is_none() && t.is_some());
+        {
+            for k in 0..6 {
+                let mut bad = good.clone();
+                bad[k].x = f64::INFINITY;
+                assert!(
+                    load(&good, &bad, order, &mut d, &mut Vec::new()).is_none(),
+                    "inf at {k}"
+                );
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn sse2_passes_match_the_portable_ones() {
+        fn cols(c: &mut [Vec<f64>]) -> [&mut [f64]; 4] {
+            let [x, y, u, v] = c else { unreachable!() };
+            [x, y, u, v]
+        }
+        for n in [1usize, 2, 3, 4, 5, 200, 1001] {
+            let src = pts(n, |i| {
+                ((i * 37 % 641) as f64 - 300.0, (i * 91 % 479) as f64 + 0.25)
+            });
+            let dst = pts(n, |i| (3.0 * i as f64 - 7.0, (i * i % 97) as f64));
+            for p in [&src, &dst] {
+                let (a, b) = (sse2::moments(p), moments_portable(p));
+                assert_eq!((a.p0, a.lo, a.hi), (b.p0, b.lo, b.hi));
+                for (u, v) in a.s.iter().chain(&a.q).zip(b.s.iter().chain(&b.q)) {
+                    assert!((u - v).abs() <= 1e-12 * v.abs().max(1.0), "{u} {v}");
+                }
+            }
+            let (s, t) = (
+                Similarity {
+                    scale: 0.01,
+                    centre: Point2::new(3.0, -2.0),
+                },
+                Similarity {
+                    scale: 0.02,
+                    centre: Point2::new(-1.0, 5.0),
+                },
+            );
+            let order = Scramble::new(n);
+            let mut a = vec![vec![0.0; n]; 4];
+            let mut b = a.clone();
+            let (mut ra, mut rb) = (vec![[0.0; 4]; n], vec![[1.0; 4]; n]);
+            sse2::gather(&src, &dst, order, [&s, &t], cols(&mut a), &mut ra);
+            gather_portable(&src, &dst, order, [&s, &t], cols(&mut b), &mut rb);
+            assert_eq!((a, ra), (b, rb), "n = {n}");
+        }
     }
 }

@@ -37,34 +37,6 @@ fn load(a: &[f64], j: usize) -> __m256d {
     unsafe { _mm256_loadu_pd(s.as_ptr()) }
 }
 
-/// `prepare::normalise_side_impl`'s centring pass over the first `x.len() − x.len() % 4`
-/// entries: `x −= c[0]`, `y −= c[1]` in place; returns `[Σdx², Σdx·dy, Σdy²]` over them.
-#[target_feature(enable = "avx2,fma")]
-pub(super) fn centre(x: &mut [f64], y: &mut [f64], c: [f64; 2]) -> [f64; 3] {
-    let n = x.len() - x.len() % 4;
-    let (x, y) = (&mut x[..n], &mut y[..n]);
-    let (cx, cy) = (_mm256_set1_pd(c[0]), _mm256_set1_pd(c[1]));
-    let mut a = [_mm256_setzero_pd(); 3];
-    for (xc, yc) in x.chunks_exact_mut(4).zip(y.chunks_exact_mut(4)) {
-        // SAFETY: both chunks hold 4 f64.
-        let (dx, dy) = unsafe {
-            (
-                _mm256_sub_pd(_mm256_loadu_pd(xc.as_ptr()), cx),
-                _mm256_sub_pd(_mm256_loadu_pd(yc.as_ptr()), cy),
-            )
-        };
-        // SAFETY: as above.
-        unsafe {
-            _mm256_storeu_pd(xc.as_mut_ptr(), dx);
-            _mm256_storeu_pd(yc.as_mut_ptr(), dy);
-        }
-        a[0] = _mm256_fmadd_pd(dx, dx, a[0]);
-        a[1] = _mm256_fmadd_pd(dx, dy, a[1]);
-        a[2] = _mm256_fmadd_pd(dy, dy, a[2]);
-    }
-    a.map(hsum)
-}
-
 /// The refit's moment sums (`inliers::moments_impl`), two passes of 12 accumulators.
 #[target_feature(enable = "avx2,fma")]
 pub(super) fn moments(s: &Inliers) -> [[f64; 6]; 4] {
