@@ -28,7 +28,7 @@ another library's call, which evicts its code and data from the caches and retra
 neighbour_effect.py. The order used to be a rotation of the fixed peer list, in which homog always followed
 PoseLib — the costliest neighbour — and USAC_MAGSAC always followed cv2 RANSAC, from its own library.) For homog
 the median time is also printed by the peer called just before it. Each call is timed alone with time.perf_counter_ns (argument conversion inside the peer
-included; result post-processing excluded). Times are medians over all calls of a config; ratios are to
+included; result post-processing and freeing excluded). Times are medians over all calls of a config; ratios are to
 USAC_MAGSAC's median in the same config ("paired" = median over calls of the per-call ratio to the USAC_MAGSAC
 call on the same problem and repetition, less sensitive to slow phases).
 
@@ -290,6 +290,10 @@ def run_config(n, ratio, seeds, reps):
                     a, b = first[nm], (None if H is None else np.asarray(H, float))
                     if (a is None) != (b is None) or (a is not None and not np.array_equal(a, b)):
                         nondet[nm] += 1
+                # Free this call's result here, outside every timed window: otherwise the next
+                # peer's `out = call(...)` would free it (an OpenCV tuple and mask, a PoseLib
+                # dict…) inside its own measurement.
+                out = H = info = a = b = exc = None
             for nm in names:
                 paired[nm].append(t_this[nm] / t_this[REF])
     return dict(times=times, paired=paired, err=err, orc=np.array(orc), nondet=nondet, excs=excs,

@@ -5,7 +5,7 @@
 //! measures the scatter's flatness and the destination's bounding box, and brings the input
 //! into the cache), then one gathering the rows already normalised.
 
-use super::kernel::SoaData;
+use super::kernel::{Isa, SoaData};
 use crate::normalize::Similarity;
 use crate::types::Point2;
 
@@ -74,6 +74,7 @@ pub(crate) struct Loaded {
 /// cache line per point); neither is written when a side's points all coincide. `None` when a coordinate — or a sum of
 /// them — is not finite (the caller then finds and reports it).
 pub(crate) fn load(
+    isa: Isa,
     src: &[Point2],
     dst: &[Point2],
     order: Scramble,
@@ -81,7 +82,7 @@ pub(crate) fn load(
     rows: &mut Vec<[f64; 4]>,
 ) -> Option<Loaded> {
     let n = src.len();
-    let (ms, md) = (moments(src)?, moments(dst)?);
+    let (ms, md) = (moments(isa, src)?, moments(isa, dst)?);
     let sides = [ms.side(n), md.side(n)];
     let [Some((s, _)), Some((t, _))] = sides else {
         return Some(Loaded {
@@ -109,14 +110,14 @@ pub(crate) fn load(
 /// centred moments derived from them accurate for data far from the origin), and its
 /// bounding box.
 #[derive(Debug, Clone, Copy)]
-struct Moments {
-    p0: [f64; 2],
+pub(super) struct Moments {
+    pub p0: [f64; 2],
     /// `Σ (p − p0)`.
-    s: [f64; 2],
+    pub s: [f64; 2],
     /// `Σ dx², Σ dx·dy, Σ dy²` of `d = p − p0`.
-    q: [f64; 3],
-    lo: [f64; 2],
-    hi: [f64; 2],
+    pub q: [f64; 3],
+    pub lo: [f64; 2],
+    pub hi: [f64; 2],
 }
 
 impl Moments {
@@ -145,9 +146,15 @@ impl Moments {
 }
 
 /// [`Moments`] of a non-empty point set, read front to back; `None` when a sum is not finite.
-fn moments(p: &[Point2]) -> Option<Moments> {
+#[allow(unsafe_code)]
+fn moments(isa: Isa, p: &[Point2]) -> Option<Moments> {
     #[cfg(target_arch = "x86_64")]
-    let m = sse2::moments(p);
+    let m = if isa == Isa::Avx2Fma {
+        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection of AVX2 and FMA.
+        unsafe { super::simd::point_moments(p) }
+    } else {
+        sse2::moments(p)
+    };
     #[cfg(not(target_arch = "x86_64"))]
     let m = moments_portable(p);
     let finite = m.s.iter().chain(&m.q).all(|v| v.is_finite());
@@ -402,7 +409,7 @@ mod tests {
             {
                 let mut d = SoaData::default();
                 let mut rows = Vec::new();
-                let loaded = load(&src, &dst, order, &mut d, &mut rows).unwrap();
+                let loaded = load(Isa::detect(), &src, &dst, order, &mut d, &mut rows).unwrap();
                 let [s, t] = loaded.sides;
                 let (s, t) = (s.unwrap(), t.unwrap());
                 // the destination's bounding box, normalised
@@ -441,12 +448,12 @@ mod tests {
         let mut bad = good.clone();
         bad[3].y = f64::NAN;
         let mut d = SoaData::default();
-        assert!(load(&good, &bad, order, &mut d, &mut Vec::new()).is_none());
+        assert!(load(Isa::detect(), &good, &bad, order, &mut d, &mut Vec::new()).is_none());
         // differences (and sums) overflow; the same huge point six times merely coincides
         let huge = pts(6, |i| (if i % 2 == 0 { 1e308 } else { -1e308 }, 1.0));
-        assert!(load(&huge, &good, order, &mut d, &mut Vec::new()).is_none());
+        assert!(load(Isa::detect(), &huge, &good, order, &mut d, &mut Vec::new()).is_none());
         let same = pts(6, |_| (5.0, 5.0));
-        let [s, t] = load(&same, &good, order, &mut d, &mut Vec::new())
+        let [s, t] = load(Isa::detect(), &same, &good, order, &mut d, &mut Vec::new())
             .unwrap()
             .sides;
         assert!(s.is_none() && t.is_some());
@@ -455,7 +462,7 @@ mod tests {
                 let mut bad = good.clone();
                 bad[k].x = f64::INFINITY;
                 assert!(
-                    load(&good, &bad, order, &mut d, &mut Vec::new()).is_none(),
+                    load(Isa::detect(), &good, &bad, order, &mut d, &mut Vec::new()).is_none(),
                     "inf at {k}"
                 );
             }
@@ -464,7 +471,7 @@ mod tests {
 
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn sse2_passes_match_the_portable_ones() {
+    fn simd_passes_match_the_portable_ones() {
         fn cols(c: &mut [Vec<f64>]) -> [&mut [f64]; 4] {
             let [x, y, u, v] = c else { unreachable!() };
             [x, y, u, v]
@@ -475,10 +482,16 @@ mod tests {
             });
             let dst = pts(n, |i| (3.0 * i as f64 - 7.0, (i * i % 97) as f64));
             for p in [&src, &dst] {
-                let (a, b) = (sse2::moments(p), moments_portable(p));
-                assert_eq!((a.p0, a.lo, a.hi), (b.p0, b.lo, b.hi));
-                for (u, v) in a.s.iter().chain(&a.q).zip(b.s.iter().chain(&b.q)) {
-                    assert!((u - v).abs() <= 1e-12 * v.abs().max(1.0), "{u} {v}");
+                let b = moments_portable(p);
+                let mut got = vec![sse2::moments(p)];
+                if Isa::detect() == Isa::Avx2Fma {
+                    got.push(moments(Isa::Avx2Fma, p).unwrap());
+                }
+                for a in got {
+                    assert_eq!((a.p0, a.lo, a.hi), (b.p0, b.lo, b.hi));
+                    for (u, v) in a.s.iter().chain(&a.q).zip(b.s.iter().chain(&b.q)) {
+                        assert!((u - v).abs() <= 1e-12 * v.abs().max(1.0), "{u} {v}");
+                    }
                 }
             }
             let (s, t) = (

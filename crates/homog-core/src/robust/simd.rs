@@ -13,12 +13,15 @@
 use std::arch::x86_64::{
     __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_castpd_si256,
     _mm256_castsi256_pd, _mm256_cmp_pd, _mm256_div_pd, _mm256_fmadd_pd, _mm256_loadu_pd,
-    _mm256_loadu_si256, _mm256_movemask_pd, _mm256_mul_pd, _mm256_permutevar8x32_epi32,
-    _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd, _CMP_LE_OQ, _CMP_LT_OQ,
+    _mm256_loadu_si256, _mm256_max_pd, _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd,
+    _mm256_permute_pd, _mm256_permutevar8x32_epi32, _mm256_set1_pd, _mm256_set_pd,
+    _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd, _CMP_LE_OQ, _CMP_LT_OQ,
 };
 
 use super::inliers::{Inliers, PAD};
 use super::kernel::SoaData;
+use super::prepare::Moments;
+use crate::types::Point2;
 
 /// Horizontal sum of one register.
 #[inline(always)]
@@ -308,4 +311,69 @@ pub(super) fn gather<const HARD: bool>(
         out.mask[n4 / 4] = m;
     }
     k
+}
+
+/// `prepare::moments` two points per register (`[x0, y0, x1, y1]`), two chains per sum.
+#[target_feature(enable = "avx2,fma")]
+pub(super) fn point_moments(p: &[Point2]) -> Moments {
+    let n = p.len();
+    // SAFETY: a `Point2` is 2 contiguous f64, so `p` is 2n of them.
+    let flat: &[f64] = unsafe { std::slice::from_raw_parts(p.as_ptr().cast::<f64>(), 2 * n) };
+    let p0 = [flat[0], flat[1]];
+    let o = _mm256_set_pd(p0[1], p0[0], p0[1], p0[0]);
+    let zero = _mm256_setzero_pd();
+    let (mut s, mut q, mut c) = ([zero; 2], [zero; 2], [zero; 2]);
+    let (mut lo, mut hi) = ([o; 2], [o; 2]);
+    let body = 2 * (n - n % 4);
+    let mut j = 0;
+    while j < body {
+        for l in 0..2 {
+            let v = load(flat, j + 4 * l);
+            let d = _mm256_sub_pd(v, o);
+            s[l] = _mm256_add_pd(s[l], d);
+            q[l] = _mm256_fmadd_pd(d, d, q[l]);
+            c[l] = _mm256_fmadd_pd(d, _mm256_permute_pd::<0b0101>(d), c[l]);
+            lo[l] = _mm256_min_pd(lo[l], v);
+            hi[l] = _mm256_max_pd(hi[l], v);
+        }
+        j += 8;
+    }
+    let lanes = |a: __m256d| {
+        let mut o = [0.0f64; 4];
+        // SAFETY: `o` holds 4 f64.
+        unsafe { _mm256_storeu_pd(o.as_mut_ptr(), a) };
+        o
+    };
+    let pair = |a: [f64; 4]| [a[0] + a[2], a[1] + a[3]];
+    let (mut sv, qv, cv) = (
+        pair(lanes(_mm256_add_pd(s[0], s[1]))),
+        pair(lanes(_mm256_add_pd(q[0], q[1]))),
+        pair(lanes(_mm256_add_pd(c[0], c[1]))),
+    );
+    let (l4, h4) = (
+        lanes(_mm256_min_pd(lo[0], lo[1])),
+        lanes(_mm256_max_pd(hi[0], hi[1])),
+    );
+    let (mut lo2, mut hi2) = (
+        [l4[0].min(l4[2]), l4[1].min(l4[3])],
+        [h4[0].max(h4[2]), h4[1].max(h4[3])],
+    );
+    let mut qs = [qv[0], cv[0], qv[1]];
+    for a in &p[body / 2..] {
+        let (dx, dy) = (a.x - p0[0], a.y - p0[1]);
+        sv[0] += dx;
+        sv[1] += dy;
+        qs[0] += dx * dx;
+        qs[1] += dx * dy;
+        qs[2] += dy * dy;
+        lo2 = [lo2[0].min(a.x), lo2[1].min(a.y)];
+        hi2 = [hi2[0].max(a.x), hi2[1].max(a.y)];
+    }
+    Moments {
+        p0,
+        s: sv,
+        q: qs,
+        lo: lo2,
+        hi: hi2,
+    }
 }
