@@ -256,8 +256,14 @@ impl Run<'_> {
             scratch.eval_inliers(isa, &hn, d, scorer);
         }
         // the normal matrix of the final inlier set, when the last refit was fitted on it
-        let mut normal = None;
-        for _ in 0..POLISH_MAX_ROUNDS {
+        let mut normal = res.settled;
+        // a model the LO settled is the refit of its own inliers already: no polish round
+        let rounds = if normal.is_some() {
+            0
+        } else {
+            POLISH_MAX_ROUNDS
+        };
+        for _ in 0..rounds {
             let Some(r) = refit(isa, &scratch.inl, &hn) else {
                 break;
             };
