@@ -97,6 +97,9 @@ def test_robust_point_inputs_in_place_or_converted(problem: Problem, kind: str) 
     # reading numpy's array header; every other layout is converted; all give the same bits
     src, dst = _variants(problem.src)[kind], _variants(problem.dst)[kind]
     assert homog.estimate_homography(src, dst) == homog.estimate_homography(problem.src, problem.dst)
+
+
+def test_robust_reads_read_only_arrays_and_strided_views(problem: Problem) -> None:
     ro = problem.src.copy()
     ro.flags.writeable = False
     assert homog.estimate_homography(ro, problem.dst) == homog.estimate_homography(problem.src, problem.dst)

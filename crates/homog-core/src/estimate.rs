@@ -7,9 +7,9 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    assess, cost_of, lm_forward, load, normal_matrix, refit, row_mask, run, spectrum, Isa,
-    LoScratch, LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer,
-    RobustMethod, RobustOptions, RobustReport, Sampler, Scorer, Scramble, SoaData, UniformSampler,
+    assess, cost_of, lm_forward, load, normal_matrix, refit, run, spectrum, Isa, LoScratch,
+    LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer, RobustMethod,
+    RobustOptions, RobustReport, Sampler, Scorer, Scramble, SoaData, UniformSampler,
     POLISH_MAX_ROUNDS,
 };
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
@@ -70,10 +70,11 @@ pub fn estimate_homography(
     })
 }
 
-/// The loop's data (`d` ← scrambled, normalised rows), the two similarities and the
-/// destination's bounding box (normalised frame), or the input error: a non-finite coordinate (by index), a side whose points all coincide, or exactly
-/// collinear points (every point within ~1e-9 of the spread from one line — rejected here,
-/// before the loop draws samples that can never pass the checks).
+/// The loop's data (`d` and `rows` ← scrambled, normalised rows), the two similarities and
+/// the destination's bounding box (normalised frame), or the input error: a non-finite
+/// coordinate (by index), a side whose points all coincide, or exactly collinear points (every
+/// point within ~1e-9 of the spread from one line — rejected here, before the loop draws
+/// samples that can never pass the checks).
 fn prepare(
     src: &[Point2],
     dst: &[Point2],
@@ -271,10 +272,11 @@ impl Run<'_> {
             scratch.eval(isa, &hn, d);
             // Unchanged rows mean the same compacted set (a hard scorer's weights are all 1):
             // test with the row mask alone, compact only a changed set.
-            let same = S::HARD && {
-                let k = row_mask(isa, &scratch.r2, scorer.threshold_sq(), &mut scratch.mask);
-                k == scratch.inl.len && scratch.inl.same_mask(&scratch.mask)
-            };
+            let t2 = scorer.threshold_sq();
+            let same = S::HARD
+                && scratch
+                    .inl
+                    .is_support_of(isa, &scratch.r2, t2, &mut scratch.mask);
             if same {
                 normal = Some(r.normal);
                 break; // refitting the same set would give the same model

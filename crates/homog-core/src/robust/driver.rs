@@ -3,7 +3,7 @@
 //! allocation: all scratch is sized once per run.
 
 use super::degeneracy::{has_off_line_pair, OFF_LINE_FACTOR};
-use super::inliers::{row_mask, Inliers};
+use super::inliers::Inliers;
 use super::kernel::{isa_dispatch, score_into, score_out, Isa, Outcome, Residuals, SoaData};
 use super::local_opt::{refit, LoScratch, Matrix9, LO_MAX_STEPS};
 use super::report::StopReason;
@@ -293,13 +293,15 @@ fn local_optimization<S: Scorer>(
         best.settled = None;
         if same_support {
             // the inlier set is settled: a refit would repeat it
-            if S::HARD && all <= LO_MAX_INLIERS {
-                let t2 = scorer.threshold_sq();
-                let k = row_mask(isa, &scratch.r2, t2, &mut scratch.mask);
-                if k == scratch.inl.len && scratch.inl.same_mask(&scratch.mask) {
-                    best.settled = Some(r.normal);
-                    current = true;
-                }
+            let t2 = scorer.threshold_sq();
+            if S::HARD
+                && all <= LO_MAX_INLIERS
+                && scratch
+                    .inl
+                    .is_support_of(isa, &scratch.r2, t2, &mut scratch.mask)
+            {
+                best.settled = Some(r.normal);
+                current = true;
             }
             break;
         }
@@ -394,9 +396,10 @@ mod tests {
             let mut r2 = vec![0.0; n];
             residuals(isa, &h, &d, &mut r2);
             let mut mask = Vec::new();
-            let k = row_mask(isa, &r2, scorer.threshold_sq, &mut mask);
             assert!(
-                k == scratch.inl.len && scratch.inl.same_mask(&mask),
+                scratch
+                    .inl
+                    .is_support_of(isa, &r2, scorer.threshold_sq, &mut mask),
                 "seed {seed}"
             );
             // …and refitting it gives `h` and the same normal matrix back

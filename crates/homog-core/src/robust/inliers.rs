@@ -144,10 +144,12 @@ impl Inliers {
         out
     }
 
-    /// Whether `mask` (from [`row_mask`] over the same data) marks the same rows.
-    pub fn same_mask(&self, mask: &[u8]) -> bool {
+    /// Whether these are exactly the rows with `r2 < t2` (the support of the residuals `r2`
+    /// over the same data), by one [`row_mask`] pass into the scratch `mask` — no compaction.
+    pub fn is_support_of(&self, isa: Isa, r2: &[f64], t2: f64, mask: &mut Vec<u8>) -> bool {
+        let k = row_mask(isa, r2, t2, mask);
         let nb = self.rows_n.div_ceil(4);
-        mask.len() == nb && self.mask[..nb] == *mask
+        k == self.len && mask.len() == nb && self.mask[..nb] == mask[..]
     }
 
     /// Whether both hold the same rows.

@@ -35,7 +35,6 @@ mod termination;
 pub(crate) use degeneracy::assess;
 pub use degeneracy::{CONDITIONING_TOLERANCE, OFF_LINE_FACTOR, SPREAD_FACTOR};
 pub(crate) use driver::{run, LoopConfig};
-pub(crate) use inliers::row_mask;
 pub(crate) use kernel::cost_of;
 pub use kernel::{msac_score, Isa, SoaData};
 pub(crate) use local_opt::{normal_matrix, refit, spectrum, LoScratch, Matrix9, POLISH_MAX_ROUNDS};

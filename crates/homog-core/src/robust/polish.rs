@@ -153,9 +153,9 @@ fn lm_step(t: &[f64; SUMS], lambda: f64) -> Option<[f64; 8]> {
     };
     let (q1, q2) = (q(&su), q(&sv));
     // C = Sbb + Suᵀ·Q1 + Svᵀ·Q2 (Qk carry the minus sign)
+    let sbb = [[t[16] * d, t[17]], [t[17], t[18] * d]];
     let c: [[f64; 2]; 2] = std::array::from_fn(|i| {
         std::array::from_fn(|j| {
-            let sbb = [[t[16] * d, t[17]], [t[17], t[18] * d]];
             sbb[i][j]
                 + (0..3)
                     .map(|k| su[k][i] * q1[k][j] + sv[k][i] * q2[k][j])

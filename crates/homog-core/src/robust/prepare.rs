@@ -71,8 +71,8 @@ pub(crate) struct Loaded {
 /// Fill `d` with row k = input `order`'s k-th, each side moved to its centroid and scaled to
 /// an RMS distance of √2 (exactly `scale·(p − centre)`, as [`Similarity::apply`]), and `rows`
 /// with the same rows side by side, `[x, y, u, v]` (what the minimal samples read: half a
-/// cache line per point); neither is written when a side's points all coincide. `None` when a coordinate — or a sum of
-/// them — is not finite (the caller then finds and reports it).
+/// cache line per point); neither is written when a side's points all coincide. `None` when
+/// a coordinate — or a sum of them — is not finite (the caller then finds and reports it).
 pub(crate) fn load(
     isa: Isa,
     src: &[Point2],
@@ -121,6 +121,31 @@ pub(super) struct Moments {
 }
 
 impl Moments {
+    /// No points yet, about `p0`.
+    #[cfg(any(test, not(target_arch = "x86_64")))]
+    fn about(p0: [f64; 2]) -> Self {
+        Moments {
+            p0,
+            s: [0.0; 2],
+            q: [0.0; 3],
+            lo: p0,
+            hi: p0,
+        }
+    }
+
+    /// Add one point.
+    #[inline(always)]
+    pub(super) fn add(&mut self, a: &Point2) {
+        let (dx, dy) = (a.x - self.p0[0], a.y - self.p0[1]);
+        self.s[0] += dx;
+        self.s[1] += dy;
+        self.q[0] += dx * dx;
+        self.q[1] += dx * dy;
+        self.q[2] += dy * dy;
+        self.lo = [self.lo[0].min(a.x), self.lo[1].min(a.y)];
+        self.hi = [self.hi[0].max(a.x), self.hi[1].max(a.y)];
+    }
+
     /// Hartley similarity and flatness of the side (`n` points).
     fn side(&self, n: usize) -> Side {
         let nf = n as f64;
@@ -164,23 +189,9 @@ fn moments(isa: Isa, p: &[Point2]) -> Option<Moments> {
 /// [`moments`] in plain Rust (the reference for the SSE2 version, and other architectures').
 #[cfg(any(test, not(target_arch = "x86_64")))]
 fn moments_portable(p: &[Point2]) -> Moments {
-    let p0 = [p[0].x, p[0].y];
-    let mut m = Moments {
-        p0,
-        s: [0.0; 2],
-        q: [0.0; 3],
-        lo: p0,
-        hi: p0,
-    };
+    let mut m = Moments::about([p[0].x, p[0].y]);
     for a in p {
-        let (dx, dy) = (a.x - p0[0], a.y - p0[1]);
-        m.s[0] += dx;
-        m.s[1] += dy;
-        m.q[0] += dx * dx;
-        m.q[1] += dx * dy;
-        m.q[2] += dy * dy;
-        m.lo = [m.lo[0].min(a.x), m.lo[1].min(a.y)];
-        m.hi = [m.hi[0].max(a.x), m.hi[1].max(a.y)];
+        m.add(a);
     }
     m
 }

@@ -345,7 +345,7 @@ pub(super) fn point_moments(p: &[Point2]) -> Moments {
         o
     };
     let pair = |a: [f64; 4]| [a[0] + a[2], a[1] + a[3]];
-    let (mut sv, qv, cv) = (
+    let (sv, qv, cv) = (
         pair(lanes(_mm256_add_pd(s[0], s[1]))),
         pair(lanes(_mm256_add_pd(q[0], q[1]))),
         pair(lanes(_mm256_add_pd(c[0], c[1]))),
@@ -354,26 +354,15 @@ pub(super) fn point_moments(p: &[Point2]) -> Moments {
         lanes(_mm256_min_pd(lo[0], lo[1])),
         lanes(_mm256_max_pd(hi[0], hi[1])),
     );
-    let (mut lo2, mut hi2) = (
-        [l4[0].min(l4[2]), l4[1].min(l4[3])],
-        [h4[0].max(h4[2]), h4[1].max(h4[3])],
-    );
-    let mut qs = [qv[0], cv[0], qv[1]];
-    for a in &p[body / 2..] {
-        let (dx, dy) = (a.x - p0[0], a.y - p0[1]);
-        sv[0] += dx;
-        sv[1] += dy;
-        qs[0] += dx * dx;
-        qs[1] += dx * dy;
-        qs[2] += dy * dy;
-        lo2 = [lo2[0].min(a.x), lo2[1].min(a.y)];
-        hi2 = [hi2[0].max(a.x), hi2[1].max(a.y)];
-    }
-    Moments {
+    let mut m = Moments {
         p0,
         s: sv,
-        q: qs,
-        lo: lo2,
-        hi: hi2,
+        q: [qv[0], cv[0], qv[1]],
+        lo: [l4[0].min(l4[2]), l4[1].min(l4[3])],
+        hi: [h4[0].max(h4[2]), h4[1].max(h4[3])],
+    };
+    for a in &p[body / 2..] {
+        m.add(a);
     }
+    m
 }
