@@ -18,6 +18,13 @@ Everything here is implemented in Rust (``homog._homog``); this file only re-exp
 
 from ._homog import (
     AtInfinityError,
+    ScaleMismatchError,
+    AmbiguousError,
+    InconsistentError,
+    NotDetectedError,
+    ImageError,
+    InvalidInputError,
+    UnknownNameError,
     Degeneracy,
     DegenerateError,
     HomogError,
@@ -46,6 +53,13 @@ from ._homog import (
 
 __all__ = [
     "AtInfinityError",
+    "ScaleMismatchError",
+    "AmbiguousError",
+    "InconsistentError",
+    "NotDetectedError",
+    "ImageError",
+    "InvalidInputError",
+    "UnknownNameError",
     "Degeneracy",
     "DegenerateError",
     "HomogError",

@@ -68,6 +68,27 @@ class LengthMismatchError(HomogError):
 class NonFiniteError(HomogError):
     """An input holds NaN or infinity; the message names the input and the index."""
 
+class UnknownNameError(HomogError):
+    """A name (pitch landmark, preset …) that is not known; the message suggests the nearest."""
+
+class InvalidInputError(HomogError):
+    """A non-array input is malformed or out of range (pitch size, radius, image size …)."""
+
+class ImageError(HomogError):
+    """An image could not be read or decoded, or breaks the decoding limits."""
+
+class NotDetectedError(HomogError):
+    """Nothing plausible was found (no robot in the image, two equal blobs, cut by the border)."""
+
+class InconsistentError(HomogError):
+    """Measurements that must agree do not (e.g. circle poses disagree on the floor plane)."""
+
+class AmbiguousError(HomogError):
+    """Several solutions explain the data equally well."""
+
+class ScaleMismatchError(HomogError):
+    """A measured length disagrees with the known one (e.g. the robot displacement)."""
+
 class AtInfinityError(HomogError):
     """A point maps to the line at infinity; the message names the point index."""
 

@@ -3,7 +3,9 @@
 
 mod common;
 mod golden;
+mod pitch;
 mod props;
 mod ransac;
 mod real_data;
+mod robot;
 mod solvers;

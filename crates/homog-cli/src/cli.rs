@@ -132,6 +132,14 @@ pub enum Command {
     /// Run the main job on built-in data and print a readable report.
     #[command(after_help = DEMO_AFTER_HELP)]
     Demo,
+    /// The football pitch model: list its named landmarks.
+    Pitch(crate::cmd::pitch::PitchArgs),
+    /// Tira-teima: calibrate a broadcast frame from a scene file and judge offside (Law 11).
+    Offside(crate::cmd::offside::OffsideArgs),
+    /// Tira-teima: distances on the pitch between clicked ground points of a scene file.
+    Distance(crate::cmd::offside::DistanceArgs),
+    /// Fixed-camera calibration from a cylindrical robot: calibrate, locate, map.
+    Robot(crate::cmd::robot::RobotArgs),
 }
 
 /// Estimation method.

@@ -275,6 +275,14 @@ pub enum Config {
     Batch(BatchConfig),
     /// `homog demo`.
     Demo,
+    /// `homog pitch …` (resolved in `cmd/pitch.rs`).
+    Pitch(crate::cmd::pitch::PitchArgs),
+    /// `homog offside` (resolved in `cmd/offside.rs`).
+    Offside(crate::cmd::offside::OffsideArgs),
+    /// `homog distance` (resolved in `cmd/offside.rs`).
+    Distance(crate::cmd::offside::DistanceArgs),
+    /// `homog robot …` (resolved in `cmd/robot.rs`).
+    Robot(crate::cmd::robot::RobotArgs),
 }
 
 fn columns(c: Option<&Vec<String>>) -> Option<Vec<Column>> {
@@ -378,6 +386,10 @@ impl Config {
                 })
             }
             Command::Demo => Config::Demo,
+            Command::Pitch(a) => Config::Pitch(a),
+            Command::Offside(a) => Config::Offside(a),
+            Command::Distance(a) => Config::Distance(a),
+            Command::Robot(a) => Config::Robot(a),
         })
     }
 }

@@ -69,8 +69,59 @@ pub enum Error {
         /// The index of the point.
         index: usize,
     },
+    /// A name (a pitch landmark, a preset …) that is not known; names the nearest known one.
+    #[error("unknown {kind} `{name}`{}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
+    UnknownName {
+        /// What kind of name it is (`"landmark"`, `"pitch preset"` …).
+        kind: &'static str,
+        /// The name as given.
+        name: String,
+        /// The nearest known name, if one is close.
+        suggestion: Option<String>,
+    },
+    /// An input that is not a number array is malformed or out of range (a pitch size outside
+    /// the Laws of the Game, a radius ≤ 0, an empty image …).
+    #[error("invalid {what}: {reason}")]
+    InvalidInput {
+        /// Which input (`"pitch length"`, `"image"`, `"radius_mm"` …).
+        what: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// An image could not be read or decoded, or breaks the decoding limits.
+    #[error("image error: {reason}")]
+    Image {
+        /// What went wrong (names the file where there is one).
+        reason: String,
+    },
+    /// Nothing plausible was found where the input should show it (no robot in the image, two
+    /// blobs of equal size, a robot cut by the image border …).
+    #[error("not detected: {reason}")]
+    NotDetected {
+        /// Why nothing was accepted.
+        reason: String,
+    },
+    /// Measurements that must agree do not (e.g. the circle poses of a robot calibration
+    /// disagree on the floor plane beyond their tolerance).
+    #[error("inconsistent measurements: {reason}")]
+    Inconsistent {
+        /// What disagrees, by how much.
+        reason: String,
+    },
+    /// Two (or more) solutions explain the data equally well and the data cannot tell them
+    /// apart.
+    #[error("ambiguous solution: {reason}")]
+    Ambiguous {
+        /// The candidates and why they tie.
+        reason: String,
+    },
+    /// A measured length disagrees with the known one (e.g. the robot's displacement W).
+    #[error("scale mismatch: {reason}")]
+    ScaleMismatch {
+        /// The measured and the expected value.
+        reason: String,
+    },
 }
-
 /// `Result` with [`Error`] as the default error type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -85,7 +136,8 @@ impl Error {
         }
     }
 
-    /// True for the "valid input, but no model" outcomes (`Degenerate`, `NoConsensus`).
+    /// True for the "valid input, but no model" outcomes (`Degenerate`, `NoConsensus`,
+    /// `NotDetected`, `Inconsistent`, `Ambiguous`, `ScaleMismatch`): the CLI's exit code 1.
     ///
     /// ```
     /// use homog_core::Error;
@@ -93,6 +145,14 @@ impl Error {
     /// assert!(!Error::TooFewPoints { needed: 4, got: 3 }.is_no_model());
     /// ```
     pub fn is_no_model(&self) -> bool {
-        matches!(self, Error::Degenerate { .. } | Error::NoConsensus { .. })
+        matches!(
+            self,
+            Error::Degenerate { .. }
+                | Error::NoConsensus { .. }
+                | Error::NotDetected { .. }
+                | Error::Inconsistent { .. }
+                | Error::Ambiguous { .. }
+                | Error::ScaleMismatch { .. }
+        )
     }
 }

@@ -37,7 +37,9 @@ mod error;
 mod estimate;
 mod homography;
 mod normalize;
+pub mod pitch;
 mod refine;
+pub mod robot;
 pub mod robust;
 pub mod solvers;
 #[cfg(feature = "synth")]

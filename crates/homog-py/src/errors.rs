@@ -10,7 +10,14 @@
 //!     ├── NonFiniteError         NaN or infinity in an input
 //!     ├── AtInfinityError        a point maps to the line at infinity
 //!     ├── InvalidOptionError     an option is out of range or unknown
-//!     └── NumericalError         a numerical stage failed
+//!     ├── NumericalError         a numerical stage failed
+//!     ├── UnknownNameError       an unknown landmark / preset name (suggests the nearest)
+//!     ├── InvalidInputError      a non-array input out of range (pitch size, radius …)
+//!     ├── ImageError             an image that cannot be read, decoded or is too large
+//!     ├── NotDetectedError       nothing plausible found (no robot in the image …)
+//!     ├── InconsistentError      measurements that must agree do not
+//!     ├── AmbiguousError         several solutions fit equally well
+//!     └── ScaleMismatchError     a measured length disagrees with the known one
 //! ```
 //!
 //! Shape and dtype problems are caught in `convert.rs` before homog-core is called and raise
@@ -76,6 +83,49 @@ create_exception!(
     "A numerical stage failed unexpectedly."
 );
 
+create_exception!(
+    homog,
+    UnknownNameError,
+    HomogError,
+    "A name (pitch landmark, preset …) that is not known; the message suggests the nearest."
+);
+create_exception!(
+    homog,
+    InvalidInputError,
+    HomogError,
+    "A non-array input is malformed or out of range (pitch size, radius, image size …)."
+);
+create_exception!(
+    homog,
+    ImageError,
+    HomogError,
+    "An image could not be read or decoded, or breaks the decoding limits."
+);
+create_exception!(
+    homog,
+    NotDetectedError,
+    HomogError,
+    "Nothing plausible was found (no robot in the image, two equal blobs, cut by the border)."
+);
+create_exception!(
+    homog,
+    InconsistentError,
+    HomogError,
+    "Measurements that must agree do not (e.g. circle poses disagree on the floor plane)."
+);
+create_exception!(
+    homog,
+    AmbiguousError,
+    HomogError,
+    "Several solutions explain the data equally well."
+);
+create_exception!(
+    homog,
+    ScaleMismatchError,
+    HomogError,
+    "A measured length disagrees with the known one (e.g. the robot displacement)."
+);
+
 /// Map a homog-core error to its Python exception.
 // By value so that it reads `.map_err(to_py_err)`.
 #[allow(clippy::needless_pass_by_value)]
@@ -90,6 +140,13 @@ pub fn to_py_err(e: Error) -> PyErr {
         Error::AtInfinity { .. } => AtInfinityError::new_err(message),
         Error::InvalidOption { .. } => InvalidOptionError::new_err(message),
         Error::Numerical { .. } => NumericalError::new_err(message),
+        Error::UnknownName { .. } => UnknownNameError::new_err(message),
+        Error::InvalidInput { .. } => InvalidInputError::new_err(message),
+        Error::Image { .. } => ImageError::new_err(message),
+        Error::NotDetected { .. } => NotDetectedError::new_err(message),
+        Error::Inconsistent { .. } => InconsistentError::new_err(message),
+        Error::Ambiguous { .. } => AmbiguousError::new_err(message),
+        Error::ScaleMismatch { .. } => ScaleMismatchError::new_err(message),
         // `Error` is #[non_exhaustive]: a variant added later is still a HomogError.
         _ => HomogError::new_err(message),
     }
@@ -107,5 +164,12 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("AtInfinityError", py.get_type::<AtInfinityError>())?;
     m.add("InvalidOptionError", py.get_type::<InvalidOptionError>())?;
     m.add("NumericalError", py.get_type::<NumericalError>())?;
+    m.add("UnknownNameError", py.get_type::<UnknownNameError>())?;
+    m.add("InvalidInputError", py.get_type::<InvalidInputError>())?;
+    m.add("ImageError", py.get_type::<ImageError>())?;
+    m.add("NotDetectedError", py.get_type::<NotDetectedError>())?;
+    m.add("InconsistentError", py.get_type::<InconsistentError>())?;
+    m.add("AmbiguousError", py.get_type::<AmbiguousError>())?;
+    m.add("ScaleMismatchError", py.get_type::<ScaleMismatchError>())?;
     Ok(())
 }

@@ -14,6 +14,8 @@
 //! | `homography_class.rs` | `Homography` |
 //! | `robust.rs` | `estimate_homography`, `find_homography`, `estimate_homography_batch` |
 //! | `result.rs` | `RobustResult`, `Degeneracy` |
+//! | `pitch.rs` | `Pitch`, `calibrate_pitch`, `PitchCalibration`, tira-teima results |
+//! | `robot.rs` | `homog.robot`: `detect`, `calibrate`, `VirtualMap` |
 
 use pyo3::prelude::*;
 
@@ -22,8 +24,10 @@ mod errors;
 mod homography;
 mod homography_class;
 mod names;
+mod pitch;
 mod refine;
 mod result;
+mod robot;
 mod robust;
 mod solvers;
 
@@ -38,5 +42,7 @@ fn _homog(m: &Bound<'_, PyModule>) -> PyResult<()> {
     refine::register(m)?;
     result::register(m)?;
     robust::register(m)?;
+    pitch::register(m)?;
+    robot::register(m)?;
     Ok(())
 }

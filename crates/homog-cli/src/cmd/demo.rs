@@ -30,7 +30,13 @@ const BUILD: &str = if cfg!(debug_assertions) {
 };
 
 /// The report's sections, in order.
-const SECTIONS: [Section; 3] = [seed_000, synthetic, real_pair];
+const SECTIONS: [Section; 5] = [
+    seed_000,
+    synthetic,
+    real_pair,
+    crate::cmd::demo_tira_teima::section,
+    crate::cmd::demo_robot::section,
+];
 
 /// Run `homog demo`.
 pub fn run() -> Result<Status> {

@@ -4,8 +4,13 @@
 pub mod batch;
 pub mod compose;
 pub mod demo;
+pub mod demo_robot;
+pub mod demo_tira_teima;
 pub mod invert;
+pub mod offside;
+pub mod pitch;
 pub mod project;
+pub mod robot;
 pub mod solve;
 pub mod warp;
 
@@ -41,5 +46,9 @@ pub fn run(cfg: Config) -> Result<Status> {
         Config::Warp(c) => warp::run(&c),
         Config::Batch(c) => batch::run(&c),
         Config::Demo => demo::run(),
+        Config::Pitch(a) => pitch::run(&a),
+        Config::Offside(a) => offside::run_offside(&a),
+        Config::Distance(a) => offside::run_distance(&a),
+        Config::Robot(a) => robot::run(&a),
     }
 }

@@ -1,0 +1,7 @@
+//! The tira-teima (seed 000): a football pitch model, calibration of the pitch ↔ image
+//! homography from clicked landmarks, image ↔ pitch mapping, distances and the offside verdict
+//! (IFAB Law 11), each with its uncertainty.
+//!
+//! Pitch coordinates are metres, origin at a corner, x along the touchline (0 … length), y along
+//! the goal line (0 … width). Image coordinates are pixels (origin at the centre of the top-left
+//! pixel, x right, y down). The calibration's `H` maps pitch → image.

@@ -1,0 +1,1 @@
+//! Tira-teima integration tests (pitch model, calibration, offside, uncertainty).

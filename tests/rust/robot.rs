@@ -1,0 +1,1 @@
+//! Robot-calibration integration tests (ellipse fit, circle pose, camera, floor map, legacy).
