@@ -1,8 +1,8 @@
-"""Accuracy on the CMP 'homogr' pairs (Lebeda, Matas, Chum 2012) in ../shared/data/homogr.
+"""Accuracy on the CMP 'homogr' pairs (Lebeda, Matas, Chum 2012) in tests/data/homogr.
 
 Per pair: estimate H on the tentative matches (flag 0), map the 8 hand-annotated validation
 points (flag 1) of image A, and take the mean distance to their positions in image B. The
-peers measured on the same data (shared/data/README.md): OpenCV USAC_MAGSAC median 1.49 px,
+peers measured on the same data (tests/data/README.md): OpenCV USAC_MAGSAC median 1.49 px,
 PoseLib 1.57 px, OpenCV RANSAC 1.73 px; a least-squares fit to the true inliers, 0.94 px.
 """
 
@@ -15,7 +15,7 @@ import pytest
 
 import homog
 
-DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "homogr"
+DATA = Path(__file__).resolve().parents[2] / "tests" / "data" / "homogr"
 MEDIAN_PX = 2.0
 WORST_PX = 10.0
 
@@ -33,8 +33,7 @@ def pair_names() -> list[str]:
 
 @pytest.fixture(scope="module")
 def errors() -> dict[str, tuple[float, int, int]]:
-    if not DATA.is_dir():
-        pytest.skip(f"the homogr data set is not at {DATA} (it comes with the project's shared/ folder)")
+    assert len(pair_names()) == 16, f"the homogr pairs are missing from {DATA}"
     out = {}
     for name in pair_names():
         src, dst, v_src, v_dst, truth = load(name)

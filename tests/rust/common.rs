@@ -7,11 +7,6 @@ pub fn data_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data")
 }
 
-/// `../shared/data` beside the repository, when present.
-pub fn shared_data() -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
-    p.is_dir().then_some(p)
-}
 
 pub fn pts(v: &serde_json::Value) -> Vec<Point2> {
     v.as_array()
@@ -89,10 +84,11 @@ impl HomogrPair {
     }
 }
 
-pub fn load_homogr() -> Option<Vec<HomogrPair>> {
-    let dir = shared_data()?.join("homogr");
+/// The 16 homogr pairs of `tests/data/homogr` (a test fails, never skips, without them).
+pub fn load_homogr() -> Vec<HomogrPair> {
+    let dir = data_dir().join("homogr");
     let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .ok()?
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .filter_map(|e| {
             let n = e.ok()?.file_name().into_string().ok()?;
             n.strip_suffix("_pts.txt").map(str::to_owned)
@@ -101,7 +97,7 @@ pub fn load_homogr() -> Option<Vec<HomogrPair>> {
     names.sort();
     let mut out = Vec::new();
     for name in names {
-        let text = std::fs::read_to_string(dir.join(format!("{name}_pts.txt"))).ok()?;
+        let text = std::fs::read_to_string(dir.join(format!("{name}_pts.txt"))).unwrap();
         let (mut x1, mut x2, mut v1, mut v2) = (vec![], vec![], vec![], vec![]);
         for line in text.lines().filter(|l| !l.trim().is_empty()) {
             let v: Vec<f64> = line
@@ -120,7 +116,7 @@ pub fn load_homogr() -> Option<Vec<HomogrPair>> {
                 v2.push(b);
             }
         }
-        let model_text = std::fs::read_to_string(dir.join(format!("{name}_model.txt"))).ok()?;
+        let model_text = std::fs::read_to_string(dir.join(format!("{name}_model.txt"))).unwrap();
         let m: Vec<f64> = model_text
             .split_whitespace()
             .map(|t| t.parse().unwrap())
@@ -136,5 +132,58 @@ pub fn load_homogr() -> Option<Vec<HomogrPair>> {
             h,
         });
     }
-    Some(out)
+    assert_eq!(out.len(), 16, "homogr pairs in {}", dir.display());
+    out
+}
+
+/// One homogr_sift pair: SIFT ratio-test matches (best first) and the homogr ground truth.
+pub struct SiftPair {
+    pub name: String,
+    pub x1: Vec<Point2>,
+    pub x2: Vec<Point2>,
+    /// Lowe's ratio of each match (lower is better).
+    pub ratio: Vec<f64>,
+    /// The pair's homogr validation points and model.
+    pub truth: HomogrPair,
+}
+
+impl SiftPair {
+    /// The matches with ratio below `max_ratio`: (src, dst, quality = 1 − ratio).
+    pub fn below(&self, max_ratio: f64) -> (Vec<Point2>, Vec<Point2>, Vec<f64>) {
+        let keep: Vec<usize> = (0..self.ratio.len())
+            .filter(|&i| self.ratio[i] < max_ratio)
+            .collect();
+        (
+            keep.iter().map(|&i| self.x1[i]).collect(),
+            keep.iter().map(|&i| self.x2[i]).collect(),
+            keep.iter().map(|&i| 1.0 - self.ratio[i]).collect(),
+        )
+    }
+}
+
+/// The 16 homogr_sift pairs of `tests/data/homogr_sift`, scored by the homogr ground truth.
+pub fn load_homogr_sift() -> Vec<SiftPair> {
+    let dir = data_dir().join("homogr_sift");
+    load_homogr()
+        .into_iter()
+        .map(|truth| {
+            let path = dir.join(format!("{}_matches.csv", truth.name));
+            let text = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let (mut x1, mut x2, mut ratio) = (vec![], vec![], vec![]);
+            for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+                let v: Vec<f64> = line.split(',').map(|t| t.trim().parse().unwrap()).collect();
+                x1.push(Point2::new(v[0], v[1]));
+                x2.push(Point2::new(v[2], v[3]));
+                ratio.push(v[4]);
+            }
+            SiftPair {
+                name: truth.name.clone(),
+                x1,
+                x2,
+                ratio,
+                truth,
+            }
+        })
+        .collect()
 }

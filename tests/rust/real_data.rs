@@ -1,6 +1,6 @@
-//! Real data: ../shared/data/homogr (skipped when absent).
+//! Real data: the homogr pairs in tests/data/homogr (see its README for the source).
 
-use crate::common::load_homogr;
+use crate::common::{load_homogr, load_homogr_sift};
 use homog_core::{
     estimate_homography, homography_dlt, refine_homography, Point2, RefineOptions, RobustMethod,
     RobustOptions,
@@ -8,10 +8,7 @@ use homog_core::{
 
 #[test]
 fn homogr_dlt_plus_refinement_on_true_inliers() {
-    let Some(pairs) = load_homogr() else {
-        eprintln!("skipped: ../shared/data/homogr not found");
-        return;
-    };
+    let pairs = load_homogr();
     let mut errs = Vec::new();
     for p in &pairs {
         let (s, d): (Vec<Point2>, Vec<Point2>) = (0..p.x1.len())
@@ -37,10 +34,7 @@ fn homogr_dlt_plus_refinement_on_true_inliers() {
 
 #[test]
 fn homogr_robust_estimate_within_5px() {
-    let Some(pairs) = load_homogr() else {
-        eprintln!("skipped: ../shared/data/homogr not found");
-        return;
-    };
+    let pairs = load_homogr();
     let mut errs = Vec::new();
     for p in &pairs {
         let r = estimate_homography(&p.x1, &p.x2, &RobustOptions::default())
@@ -79,10 +73,7 @@ fn homogr_robust_estimate_within_5px() {
 /// `cargo test --release -p homog-tests -- homogr_seed_sweep --nocapture`
 #[test]
 fn homogr_seed_sweep() {
-    let Some(pairs) = load_homogr() else {
-        eprintln!("skipped: ../shared/data/homogr not found");
-        return;
-    };
+    let pairs = load_homogr();
     let method = std::env::var("HOMOG_SWEEP_METHOD")
         .ok()
         .map_or(RobustMethod::default(), |m| m.parse().expect("method name"));
@@ -125,5 +116,47 @@ fn homogr_seed_sweep() {
     // Measured 4 of 384 with the default method (10 before the Tukey-weighted LM polish).
     if method == RobustMethod::default() {
         assert!(total_bad <= 8, "{total_bad} runs above 5 px");
+    }
+}
+
+/// The hard case: homogr_sift (OpenCV SIFT, ratio test, 1–52 % inliers) at ratio < 0.85 and
+/// < 0.95, uniform sampling and PROSAC (quality = 1 − ratio), default options. Prints a table
+/// (`cargo test --release -p homog-tests -- homogr_sift --nocapture`) and guards today's level:
+/// 12, 13, 10 and 13 of 16 pairs within 5 px, medians 1.86 / 1.85 / 2.44 / 1.75 px (OpenCV
+/// USAC_MAGSAC solves 13/16 within 5 px at both ratios on these files, medians 1.48 / 1.55 px).
+#[test]
+fn homogr_sift_pairs_within_5px() {
+    let pairs = load_homogr_sift();
+    for (max_ratio, prosac, at_least) in [
+        (0.85, false, 12),
+        (0.85, true, 13),
+        (0.95, false, 10),
+        (0.95, true, 13),
+    ] {
+        let mut errs = Vec::new();
+        for p in &pairs {
+            let (s, d, q) = p.below(max_ratio);
+            let opts = RobustOptions {
+                quality: prosac.then_some(q.as_slice()),
+                ..Default::default()
+            };
+            let e = estimate_homography(&s, &d, &opts)
+                .map_or(f64::INFINITY, |r| p.truth.validation_error(&r.h));
+            eprintln!(
+                "  ratio < {max_ratio} {:>7} {:>14}: {:5} matches, {e:8.3} px",
+                if prosac { "prosac" } else { "uniform" },
+                p.name,
+                s.len()
+            );
+            errs.push(e);
+        }
+        let within = errs.iter().filter(|e| **e <= 5.0).count();
+        errs.sort_by(f64::total_cmp);
+        eprintln!(
+            "homogr_sift ratio < {max_ratio} {}: {within}/16 within 5 px, median {:.3} px",
+            if prosac { "prosac" } else { "uniform" },
+            errs[8]
+        );
+        assert!(within >= at_least, "{within}/16 within 5 px");
     }
 }
