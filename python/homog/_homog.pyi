@@ -5,7 +5,7 @@ Convention everywhere: ``x_dst ~ H · x_src``, H a row-major (3, 3) float64 arra
 """
 
 from collections.abc import Iterable, Sequence
-from typing import Any, Literal, final
+from typing import Any, Literal, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
@@ -40,7 +40,7 @@ __all__ = [
 
 __version__: str
 
-_Method = Literal["ransac", "msac", "magsac", "lo-ransac"]
+_Method = Literal["ransac", "msac", "magsac", "lo-ransac", "lmeds"]
 """The robust methods (kebab-case, as the CLI spells them)."""
 _StopReason = Literal["converged", "max_iterations", "max_sample_draws"]
 _NormalizationName = Literal["h33", "unit", "none"]
@@ -298,21 +298,30 @@ def estimate_homography(
     """Robustly estimate H from correspondences with outliers (GIL released)."""
 
 def find_homography(
-    src: ArrayLike,
-    dst: ArrayLike,
-    method: _Method = "lo-ransac",
-    threshold: float = 3.0,
+    srcPoints: ArrayLike,
+    dstPoints: ArrayLike,
+    method: int | str = 0,
+    ransacReprojThreshold: float = 3.0,
+    mask: NDArray[np.uint8] | None = None,
+    maxIters: int = 2000,
+    confidence: float = 0.995,
     *,
-    confidence: float = 0.999,
-    max_iterations: int = 10000,
+    threshold: float | None = None,
+    max_iterations: int | None = None,
     min_iterations: int = 0,
     max_sample_draws: int = 0,
     seed: int = 0,
     quality: ArrayLike | None = None,
     refine: bool = True,
 ) -> tuple[NDArray[np.float64], NDArray[np.uint8]] | tuple[None, None]:
-    """OpenCV-shaped: ``(H, mask (N, 1) uint8)``, or ``(None, None)`` when no model is found."""
+    """``cv2.findHomography``'s signature and result: ``(H, mask (N, 1) uint8)`` or ``(None, None)``.
 
+    ``method`` is an OpenCV constant (0, ``cv2.LMEDS``, ``cv2.RANSAC``, ``cv2.RHO``, the
+    ``cv2.USAC_*`` ones) or a homog method name in any case; ``threshold`` / ``max_iterations``
+    are homog's names of ``ransacReprojThreshold`` / ``maxIters`` (give one of each pair).
+    """
+
+@overload
 def estimate_homography_batch(
     pairs: Iterable[_Pair],
     *,
@@ -324,8 +333,36 @@ def estimate_homography_batch(
     max_sample_draws: int = 0,
     seed: int = 0,
     refine: bool = True,
-) -> list[RobustResult]:
-    """Solve many problems in parallel (rayon, GIL released), same options for each."""
+    errors: Literal["raise"] = "raise",
+) -> list[RobustResult]: ...
+@overload
+def estimate_homography_batch(
+    pairs: Iterable[_Pair],
+    *,
+    method: _Method = "lo-ransac",
+    threshold: float = 3.0,
+    confidence: float = 0.999,
+    max_iterations: int = 10000,
+    min_iterations: int = 0,
+    max_sample_draws: int = 0,
+    seed: int = 0,
+    refine: bool = True,
+    errors: Literal["return"],
+) -> list[RobustResult | ValueError | TypeError]: ...
+@overload
+def estimate_homography_batch(
+    pairs: Iterable[_Pair],
+    *,
+    method: _Method = "lo-ransac",
+    threshold: float = 3.0,
+    confidence: float = 0.999,
+    max_iterations: int = 10000,
+    min_iterations: int = 0,
+    max_sample_draws: int = 0,
+    seed: int = 0,
+    refine: bool = True,
+    errors: Literal["raise", "return"] = "raise",
+) -> list[RobustResult] | list[RobustResult | ValueError | TypeError]: ...
 
 def _robust_option_defaults() -> dict[str, object]: ...
 

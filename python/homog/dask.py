@@ -13,7 +13,9 @@ one, else the bag's default (processes).
 
 Errors are those of ``estimate_homography_batch``: the first failing item's exception, its
 message starting ``pairs[i]:`` with ``i`` the index in the whole collection (also in its
-``pair_index`` attribute). Options are checked on the client before anything is sent.
+``pair_index`` attribute). With ``errors="return"`` each failing item's exception is in its
+place in the list instead (indexed the same way) and the other results are kept. Options
+are checked on the client before anything is sent.
 
 >>> import numpy as np, homog.dask
 >>> import dask.bag as db
@@ -32,9 +34,24 @@ from typing import Any
 import dask.bag as db
 from dask.base import compute
 
-from ._homog import RobustResult, estimate_homography_batch
+from ._homog import estimate_homography_batch
 
 __all__ = ["estimate_many"]
+
+
+def _reindexed(err: BaseException, offset: int) -> BaseException:
+    """``err`` of a partition's item, with the index in the whole collection (``offset`` items
+    before the partition): ``pairs[i]:`` and ``pair_index``; ``err`` itself if it has none."""
+    local = getattr(err, "pair_index", None)
+    if local is None:
+        return err
+    prefix = f"pairs[{local}]: "
+    text = str(err)
+    detail = text[len(prefix) :] if text.startswith(prefix) else text
+    new = type(err)(f"pairs[{offset + local}]: {detail}")
+    new.pair_index = offset + local  # type: ignore[attr-defined]
+    new.__cause__ = err
+    return new
 
 
 class _Failure:
@@ -45,16 +62,10 @@ class _Failure:
 
     def raise_at(self, offset: int) -> None:
         """Re-raise with the index in the whole collection (``offset`` items before)."""
-        err = self.error
-        local = getattr(err, "pair_index", None)
-        if local is None:
-            raise err
-        prefix = f"pairs[{local}]: "
-        text = str(err)
-        detail = text[len(prefix) :] if text.startswith(prefix) else text
-        new = type(err)(f"pairs[{offset + local}]: {detail}")
-        new.pair_index = offset + local  # type: ignore[attr-defined]
-        raise new from err
+        new = _reindexed(self.error, offset)
+        if new is self.error:
+            raise new
+        raise new from self.error
 
 
 def _solve_partition(items: Iterable[Any], options: dict[str, Any]) -> list[Any]:
@@ -67,7 +78,7 @@ def _solve_partition(items: Iterable[Any], options: dict[str, Any]) -> list[Any]
 
 def estimate_many(
     collection: db.Bag | Sequence[Any], *, npartitions: int | None = None, **options: Any
-) -> list[RobustResult]:
+) -> list[Any]:
     """Solve every ``(src, dst)`` item of a Dask bag (or a sequence) on the cluster.
 
     Arguments:
@@ -76,11 +87,13 @@ def estimate_many(
             one per 50 items).
         npartitions: only for a sequence, see above.
         **options: the keywords of ``homog.estimate_homography_batch`` (method, threshold,
-            confidence, max_iterations, min_iterations, max_sample_draws, seed, refine).
+            confidence, max_iterations, min_iterations, max_sample_draws, seed, refine,
+            errors).
 
     Returns:
-        ``list[RobustResult]`` in input order, equal to
-        ``homog.estimate_homography_batch(list(collection), **options)``.
+        A list in input order, equal to
+        ``homog.estimate_homography_batch(list(collection), **options)``: ``RobustResult``
+        items, and with ``errors="return"`` a failing item's exception in its place.
 
     Example:
         >>> import numpy as np, dask.bag as db, homog.dask
@@ -97,10 +110,11 @@ def estimate_many(
         bag = db.from_sequence(items, npartitions=parts)  # type: ignore[no-untyped-call]
     mapped = bag.map_partitions(_solve_partition, options)  # type: ignore[no-untyped-call]
     outputs = compute(*mapped.to_delayed())  # type: ignore[no-untyped-call]
-    results: list[RobustResult] = []
+    results: list[Any] = []
     for out in outputs:
+        offset = len(results)
         for item in out:
             if isinstance(item, _Failure):
                 item.raise_at(len(results))
-            results.append(item)
+            results.append(_reindexed(item, offset) if isinstance(item, BaseException) else item)
     return results

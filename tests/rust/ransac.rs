@@ -19,6 +19,10 @@ fn oracle(p: &Problem) -> f64 {
 fn accuracy_sweep_over_inlier_ratio_and_method() {
     for method in RobustMethod::ALL {
         for (k, outliers) in [0.0, 0.3, 0.5, 0.7].into_iter().enumerate() {
+            // LMedS breaks down at half the data being outliers (tested on its own below)
+            if method == RobustMethod::Lmeds && outliers >= 0.5 {
+                continue;
+            }
             let p = Problem::generate(300, outliers, 1.0, 10 + k as u64);
             let opts = RobustOptions {
                 method,
@@ -31,9 +35,10 @@ fn accuracy_sweep_over_inlier_ratio_and_method() {
                 "{method} at {outliers}: e_gt {e} vs oracle {}",
                 oracle(&p)
             );
-            // every mask inlier is within the threshold; ≥ 90 % of true inliers recovered
+            // every mask inlier is within the threshold (LMedS derives its own, see
+            // `lmeds_derives_its_threshold_from_the_median`); ≥ 90 % of true inliers recovered
             for i in 0..p.src.len() {
-                if r.inliers[i] {
+                if r.inliers[i] && method != RobustMethod::Lmeds {
                     assert!(r.h.transfer_error(p.src[i], p.dst[i]) < 3.0 * 1.001);
                 }
             }
@@ -324,4 +329,83 @@ fn invalid_options_and_inputs_are_errors() {
         estimate_homography(&p.src[..3], &p.dst[..3], &RobustOptions::default()),
         Err(Error::TooFewPoints { .. })
     ));
+}
+
+/// The LMedS threshold `2.5 · 1.4826 · (1 + 5/(N − 4)) · √median` of a model's residuals.
+fn lmeds_threshold(h: &Homography, p: &Problem) -> f64 {
+    let mut r2: Vec<f64> = (0..p.src.len())
+        .map(|i| h.transfer_error(p.src[i], p.dst[i]).powi(2))
+        .collect();
+    let k = r2.len() / 2;
+    let median = *r2.select_nth_unstable_by(k, f64::total_cmp).1;
+    2.5 * 1.4826 * (1.0 + 5.0 / (p.src.len() - 4) as f64) * median.sqrt()
+}
+
+#[test]
+fn lmeds_derives_its_threshold_from_the_median() {
+    let opts = |threshold| RobustOptions {
+        method: RobustMethod::Lmeds,
+        threshold,
+        ..Default::default()
+    };
+    for (seed, outliers) in [(41u64, 0.2), (42, 0.4), (43, 0.45)] {
+        let p = Problem::generate(400, outliers, 1.0, seed);
+        let r = estimate_homography(&p.src, &p.dst, &opts(3.0)).unwrap();
+        assert!(
+            p.error_to_truth(&r.h) < 3.0 * oracle(&p) + 0.2,
+            "{outliers}: e_gt {} vs oracle {}",
+            p.error_to_truth(&r.h),
+            oracle(&p)
+        );
+        // the mask is exactly the points within the threshold the final model's median implies
+        // (the polish converged: its inliers are those of its own median, within a few
+        // points at the boundary)
+        let t = lmeds_threshold(&r.h, &p);
+        let within = (0..p.src.len())
+            .filter(|&i| r.h.transfer_error(p.src[i], p.dst[i]) < t)
+            .count();
+        assert!(
+            within.abs_diff(r.num_inliers) <= 4,
+            "{outliers}: {within} within {t} px, {} in the mask",
+            r.num_inliers
+        );
+        // no gross outlier is in the mask, ≥ 95 % of the true inliers are
+        let true_in = p.is_inlier.iter().filter(|b| **b).count();
+        let found = (0..p.src.len())
+            .filter(|&i| r.inliers[i] && p.is_inlier[i])
+            .count();
+        assert!(found as f64 >= 0.95 * true_in as f64, "{found}/{true_in}");
+        for i in 0..p.src.len() {
+            if r.inliers[i] {
+                assert!(r.h.transfer_error(p.src[i], p.dst[i]) < 3.0 * t);
+            }
+        }
+        // `threshold` plays no part
+        let other = estimate_homography(&p.src, &p.dst, &opts(0.5)).unwrap();
+        assert_eq!(other.h, r.h);
+        assert_eq!(other.inliers, r.inliers);
+        assert_eq!(r.lo_runs, 0);
+    }
+}
+
+#[test]
+fn lmeds_on_exact_data_keeps_every_point() {
+    // a zero median: the threshold floor (1e-3 px) keeps the exact points inliers
+    let p = Problem::generate(50, 0.0, 0.0, 5);
+    let opts = RobustOptions {
+        method: RobustMethod::Lmeds,
+        ..Default::default()
+    };
+    let r = estimate_homography(&p.src, &p.dst, &opts).unwrap();
+    assert_eq!(r.num_inliers, 50);
+    assert!(p.error_to_truth(&r.h) < 1e-6);
+    assert_eq!(r.stop_reason, StopReason::Converged);
+    // ⌈ln(0.001) / ln(1 − 0.5⁴)⌉ = 108 samples at the default confidence, or max_iterations
+    assert_eq!(r.iterations, 108);
+    let capped = RobustOptions {
+        max_iterations: 20,
+        ..opts
+    };
+    let r = estimate_homography(&p.src, &p.dst, &capped).unwrap();
+    assert_eq!((r.iterations, r.stop_reason), (20, StopReason::MaxIterations));
 }

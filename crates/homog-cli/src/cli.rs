@@ -39,7 +39,7 @@ Exit code 1 (and no output) when the data are valid but give no model.
 Examples:
   homog solve matches.txt
   homog solve --method dlt --refine pts.csv
-  homog solve --columns x1,y1,x2,y2 --quality-column ratio matches.csv
+  homog solve --columns x1,y1,x2,y2 --quality-column quality matches.csv
   homog solve --method exact --format text four.txt
   homog solve --threshold 2 --seed 7 --max-iterations 5000 - < matches.txt";
 
@@ -159,6 +159,9 @@ pub enum MethodArg {
     Magsac,
     /// LO-RANSAC: MSAC plus local optimisation (default).
     LoRansac,
+    /// Least median of squares: no threshold (derived from the median residual, --threshold
+    /// is ignored); at most 50 % outliers.
+    Lmeds,
 }
 
 /// Scale convention of the printed H.
@@ -201,7 +204,7 @@ pub struct MethodArgs {
     #[arg(long, value_enum, default_value_t = MethodArg::LoRansac)]
     pub method: MethodArg,
     /// Inlier threshold on the forward transfer error ‖π(H·x_src) − x_dst‖, pixels of the
-    /// destination image [default: 3.0].
+    /// destination image [default: 3.0; lmeds derives its own].
     #[arg(long, value_name = "PX", allow_negative_numbers = true)]
     pub threshold: Option<f64>,
     /// Confidence of the adaptive termination, in (0, 1) [default: 0.999].
@@ -222,10 +225,10 @@ pub struct MethodArgs {
     pub seed: Option<u64>,
     /// Finish with Levenberg–Marquardt (robust methods: on the inliers, the default; dlt: after
     /// the DLT, reporting "rms" and "covariance").
-    #[arg(long, overrides_with = "no_refine")]
+    #[arg(long, conflicts_with = "no_refine")]
     pub refine: bool,
     /// Skip the final Levenberg–Marquardt refinement.
-    #[arg(long, overrides_with = "refine")]
+    #[arg(long)]
     pub no_refine: bool,
     /// Scale of the printed H [default: h33; gauss-jordan: the seed's own scale].
     #[arg(long, value_enum, value_name = "HOW")]

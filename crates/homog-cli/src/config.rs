@@ -37,6 +37,7 @@ pub fn method_name(m: MethodArg) -> &'static str {
         MethodArg::Msac => RobustMethod::Msac.as_str(),
         MethodArg::Magsac => RobustMethod::Magsac.as_str(),
         MethodArg::LoRansac => RobustMethod::LoRansac.as_str(),
+        MethodArg::Lmeds => RobustMethod::Lmeds.as_str(),
     }
 }
 
@@ -46,6 +47,7 @@ fn robust_method(m: MethodArg) -> Option<RobustMethod> {
         MethodArg::Msac => Some(RobustMethod::Msac),
         MethodArg::Magsac => Some(RobustMethod::Magsac),
         MethodArg::LoRansac => Some(RobustMethod::LoRansac),
+        MethodArg::Lmeds => Some(RobustMethod::Lmeds),
         MethodArg::GaussJordan | MethodArg::Exact | MethodArg::Dlt => None,
     }
 }
@@ -142,7 +144,7 @@ impl MethodSpec {
                 .collect();
             if !given.is_empty() {
                 return Err(format!(
-                        "{} only applies to the robust methods (ransac, msac, magsac, lo-ransac), not {}",
+                        "{} only applies to the robust methods (ransac, msac, magsac, lo-ransac, lmeds), not {}",
                         given.join(", "),
                         method_name(self.method)
                     ));

@@ -117,8 +117,11 @@ fn content(line: &str) -> &str {
 }
 
 /// Split a (comment-free) line into fields: on commas when it has one, else on whitespace.
+/// One trailing comma ends the line, it does not open an empty last field (`1,2,3,4,` is four
+/// fields, as spreadsheet exports write them).
 fn split_fields(s: &str) -> Vec<&str> {
     if s.contains(',') {
+        let s = s.strip_suffix(',').unwrap_or(s);
         s.split(',').map(str::trim).collect()
     } else {
         s.split_whitespace().collect()
@@ -325,7 +328,16 @@ impl Plan {
         let fields = split_fields(line);
         match self.exact {
             Some(n) if fields.len() != n => {
-                return Err(format!("expected {n} numbers, found {}", fields.len()));
+                let hint = if fields.len() > n {
+                    " (pick the columns to read with --columns, e.g. --columns 0,1,2,3, and a \
+                     quality column with --quality-column)"
+                } else {
+                    ""
+                };
+                return Err(format!(
+                    "expected {n} numbers, found {}{hint}",
+                    fields.len()
+                ));
             }
             None if fields.len() < self.min_fields => {
                 return Err(format!(
@@ -400,6 +412,9 @@ pub fn read_table_correspondences<R: BufRead>(
         if let Some(q) = &mut out.quality {
             q.push(vals[4]);
         }
+    }
+    if out.src.is_empty() {
+        bail!("{name}: no correspondences (the input has no data lines)");
     }
     Ok(out)
 }
@@ -486,8 +501,8 @@ fn parse_json_correspondences(
     Ok(Correspondences { src, dst, quality })
 }
 
-/// Read an H file: JSON with an `"H"` key (3 rows of 3 numbers, or 9 numbers), or a text
-/// file of 3 lines of 3 numbers.
+/// Read an H file: JSON with an `"H"` key (3 rows of 3 numbers, or 9 numbers), a bare JSON
+/// array of the same, or a text file of 3 lines of 3 numbers.
 pub fn read_homography(input: &InputPath) -> Result<Homography> {
     let name = input.name();
     let reader = input.open()?;
@@ -502,10 +517,17 @@ pub fn read_homography(input: &InputPath) -> Result<Homography> {
     parse_homography(&name, &text)
 }
 
-/// Parse the text of an H file (see [`read_homography`]).
+/// Parse the text of an H file (see [`read_homography`]): also a bare JSON array, 3 rows of
+/// 3 numbers or 9 numbers (`json.dump(H.tolist(), f)`).
 pub fn parse_homography(name: &str, text: &str) -> Result<Homography> {
     let trimmed = text.trim_start();
-    let rows = if trimmed.starts_with('{') {
+    let rows = if trimmed.starts_with('[') {
+        let skipped = text[..text.len() - trimmed.len()].matches('\n').count();
+        let v: Value = serde_json::from_str(trimmed).map_err(|e| json_error(name, &e, skipped))?;
+        json_rows(&v).ok_or_else(|| {
+            anyhow!("{name}: not an H file: a JSON array must be 3 rows of 3 numbers (or 9 numbers)")
+        })?
+    } else if trimmed.starts_with('{') {
         let skipped = text[..text.len() - trimmed.len()].matches('\n').count();
         let v: Value = serde_json::from_str(trimmed).map_err(|e| json_error(name, &e, skipped))?;
         let h = v

@@ -6,7 +6,7 @@ use std::io::{self, BufWriter, IsTerminal, LineWriter, Write};
 
 use homog_core::{Degeneracy, Homography};
 use serde::Serialize;
-use serde_json::ser::Formatter;
+use serde_json::ser::{CompactFormatter, Formatter};
 
 use crate::cli::HFormat;
 
@@ -176,6 +176,20 @@ impl Formatter for TopLevelLines {
             w.write_all(b", ")
         }
     }
+
+    fn write_f64<W: ?Sized + Write>(&mut self, w: &mut W, v: f64) -> io::Result<()> {
+        CompactFormatter.write_f64(w, unsigned_zero(v))
+    }
+}
+
+/// `v`, with `-0.0` as `0.0`: a sign on zero means nothing to a reader of H or of a point
+/// (it is an artefact of the arithmetic), and `-0.0` in the output only confuses.
+fn unsigned_zero(v: f64) -> f64 {
+    if v == 0.0 {
+        0.0
+    } else {
+        v
+    }
 }
 
 /// Write `value` as JSON, one top-level key a line, and a final newline.
@@ -186,8 +200,9 @@ pub fn write_json<W: Write + ?Sized, T: Serialize>(w: &mut W, value: &T) -> io::
 }
 
 /// Write a number in its shortest round-trip form (`1.0`, `9.349207674238633`, `1e-7`).
+/// `-0.0` is written `0.0`.
 pub fn write_number<W: Write + ?Sized>(w: &mut W, v: f64) -> io::Result<()> {
-    serde_json::to_writer(&mut *w, &v).map_err(io::Error::from)
+    serde_json::to_writer(&mut *w, &unsigned_zero(v)).map_err(io::Error::from)
 }
 
 /// Write H as 3 lines of 3 numbers separated by `sep` (a valid H file).
@@ -261,5 +276,21 @@ mod tests {
         write_rows(&mut buf, &rows, " ").unwrap();
         let s = String::from_utf8(buf).unwrap();
         assert_eq!(s, "9.349207674238633 -1.0 0.1\n0.0 1.0 2.0\n1e-7 0.0 1.0\n");
+    }
+
+    #[test]
+    fn negative_zero_is_written_as_zero() {
+        let rows = [[-0.0, 1.0, -0.0], [0.0, -2.5, 0.0], [-0.0, -0.0, 1.0]];
+        let mut buf = Vec::new();
+        write_rows(&mut buf, &rows, " ").unwrap();
+        assert_eq!(
+            String::from_utf8(buf).unwrap(),
+            "0.0 1.0 0.0\n0.0 -2.5 0.0\n0.0 0.0 1.0\n"
+        );
+        let mut buf = Vec::new();
+        write_json(&mut buf, &HFile { h: rows, normalization: "h33" }).unwrap();
+        let s = String::from_utf8(buf).unwrap();
+        assert!(!s.contains("-0"), "{s}");
+        assert!(s.contains("[[0.0, 1.0, 0.0], [0.0, -2.5, 0.0], [0.0, 0.0, 1.0]]"), "{s}");
     }
 }

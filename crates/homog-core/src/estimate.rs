@@ -7,8 +7,8 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    assess, cost_of, lm_forward, load, normal_matrix, refit, run, spectrum, Isa, LoScratch,
-    LoopConfig, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer, RobustMethod,
+    assess, cost_of, lm_forward, lmeds_search, load, normal_matrix, refit, run, spectrum, Isa,
+    LoScratch, LoopConfig, LoopResult, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer, RobustMethod,
     RobustOptions, RobustReport, Sampler, Scorer, Scramble, SoaData, UniformSampler,
     POLISH_MAX_ROUNDS,
 };
@@ -85,9 +85,11 @@ fn prepare(
     let Some(loaded) = load(Isa::detect(), src, dst, order, d, rows) else {
         check_finite_points(src, "src")?;
         check_finite_points(dst, "dst")?;
-        return Err(Error::degenerate(
-            "the coordinates are too large: their sums overflow f64",
-        ));
+        return Err(Error::InvalidInput {
+            what: "coordinates",
+            reason: "too large: their sums overflow f64 (rescale the points, e.g. to pixels)"
+                .into(),
+        });
     };
     let n = src.len();
     let check = |side: Option<(Similarity, f64)>, name: &str| -> Result<Similarity> {
@@ -194,8 +196,13 @@ fn solve(
             run.finish(MsacScorer { threshold_sq: t2 }, scratch)
         }
         RobustMethod::Magsac => run.finish(MagsacScorer { threshold_sq: t2 }, scratch),
+        RobustMethod::Lmeds => run.finish_lmeds(scratch),
     }
 }
+
+/// The floor of the threshold LMedS derives from its median, pixels: exact data have a median
+/// of 0, and a zero threshold would make every point an outlier.
+const LMEDS_MIN_THRESHOLD: f64 = 1e-3;
 
 /// Everything the loop and the polish need, resolved once.
 struct Run<'a> {
@@ -211,16 +218,14 @@ struct Run<'a> {
 }
 
 impl Run<'_> {
+    /// The robust loop with `scorer`, then [`Run::polish`].
     fn finish<S: Scorer>(&self, scorer: S, scratch: &mut LoScratch) -> Result<RobustReport> {
         let Run {
             d,
-            order,
             ranked,
             cfg,
             opts,
-            ts,
-            td,
-            area,
+            ..
         } = *self;
         let n = d.len();
         let res = if opts.quality.is_some() {
@@ -239,6 +244,57 @@ impl Run<'_> {
                 scratch,
             )
         };
+        self.polish(res, scorer, opts.threshold, scratch)
+    }
+
+    /// LMedS: the median search ([`crate::robust::LmedsScorer`]), then the polish of
+    /// [`Run::polish`] with the threshold derived from the median (an MSAC scorer at it).
+    fn finish_lmeds(&self, scratch: &mut LoScratch) -> Result<RobustReport> {
+        let Run {
+            d,
+            ranked,
+            cfg,
+            opts,
+            td,
+            ..
+        } = *self;
+        let n = d.len();
+        let floor = (LMEDS_MIN_THRESHOLD * td.scale).powi(2);
+        let (res, t2) = if opts.quality.is_some() {
+            let mut sampler = Ranked {
+                inner: ProsacSampler::new(n, opts.seed),
+                rows: ranked,
+            };
+            lmeds_search(d, &mut sampler, cfg, scratch, floor)
+        } else {
+            let mut sampler = UniformSampler::new(n, opts.seed);
+            lmeds_search(d, &mut sampler, cfg, scratch, floor)
+        };
+        let threshold_px = t2.sqrt() / td.scale;
+        self.polish(res, MsacScorer { threshold_sq: t2 }, threshold_px, scratch)
+    }
+
+    /// From the loop's model to the report: DLT refits until the inlier set is stable, the
+    /// consensus and degeneracy checks, the LM, de-normalisation. `threshold_px` is the inlier
+    /// threshold in pixels (the scorer's, de-normalised).
+    fn polish<S: Scorer>(
+        &self,
+        res: LoopResult,
+        scorer: S,
+        threshold_px: f64,
+        scratch: &mut LoScratch,
+    ) -> Result<RobustReport> {
+        let Run {
+            d,
+            order,
+            cfg,
+            opts,
+            ts,
+            td,
+            area,
+            ..
+        } = *self;
+        let n = d.len();
         let Some(mut hn) = res.h else {
             return Err(Error::degenerate(format!(
                 "no minimal sample passed the collinearity and orientation checks in {} draws: \
@@ -247,7 +303,7 @@ impl Run<'_> {
             )));
         };
         let needed =
-            n.min(MIN_CONSENSUS.max(4 + chance_inliers(n, area, opts.threshold, res.iterations)));
+            n.min(MIN_CONSENSUS.max(4 + chance_inliers(n, area, threshold_px, res.iterations)));
         let isa = cfg.isa;
 
         // Polish: weighted DLT refits until the inlier set stops changing. `scratch.inl` holds

@@ -22,6 +22,15 @@
 //! * [`estimate_homography`] — the robust loop ([`robust`]: samplers, scorers, SPRT, LO,
 //!   termination, degeneracy).
 //!
+//! ## Features
+//! * `image` (default) — the `warp` module: warping images (`image`, `imageproc`,
+//!   `ab_glyph`).
+//! * `rayon` (default) — the warp's rows in parallel.
+//! * `synth` — seeded synthetic problems with ground truth (tests, benches, demos).
+//!
+//! With `default-features = false` the crate depends only on nalgebra, faer and thiserror:
+//! every solver, the refinement and the robust estimator are there.
+//!
 //! ```
 //! use homog_core::{homography_4pt, Point2};
 //! let src = [Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(1.0, 1.0), Point2::new(0.0, 1.0)];
@@ -46,7 +55,14 @@ pub mod solvers;
 pub mod synth;
 mod types;
 /// Warping an image by a homography (bilinear, inverse mapping): [`warp::warp_image`].
+/// Needs the `image` feature (default on); rows run in parallel with the `rayon` feature.
+#[cfg(feature = "image")]
 pub mod warp;
+
+/// The linear-algebra crate of the public API ([`Homography::from_matrix`] takes a
+/// [`nalgebra::Matrix3`], [`Refinement::covariance`] is a nalgebra matrix): re-exported so that
+/// users need not pick a matching version.
+pub use nalgebra;
 
 /// The README's Rust example, compiled and run as a doc-test.
 #[cfg(doctest)]

@@ -15,10 +15,12 @@
 //! The kernel is [`warp_raw`] (interleaved samples, `u8`, `u16` or `f32`); [`warp_image`] wraps
 //! it for [`image::DynamicImage`]. Per output row it precomputes the homogeneous row start, so a
 //! pixel costs one division and four taps per channel; it allocates nothing per pixel, works in
-//! cache-sized tiles, and runs bands of rows in parallel on rayon's pool.
+//! cache-sized tiles, and runs bands of rows in parallel on rayon's pool (with the `rayon`
+//! feature; one after the other without it, with the same result).
 
 use image::{DynamicImage, ImageBuffer, Pixel};
 use nalgebra::{Matrix3, Vector3};
+#[cfg(feature = "rayon")]
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
@@ -254,9 +256,19 @@ const STRIP: usize = 128;
 const W_EPSILON: f64 = 1e-12;
 
 /// Warp every band of `BAND` output rows, in parallel (rayon).
+#[cfg(feature = "rayon")]
 fn warp_rows<T: Sample, const C: usize>(src: &[T], g: &Geometry, dst: &mut [T]) {
     let row_len = g.dst_width * C;
     dst.par_chunks_mut(BAND * row_len)
+        .enumerate()
+        .for_each(|(band_index, band)| warp_band::<T, C>(src, g, band_index, band));
+}
+
+/// Warp every band of `BAND` output rows, one after the other (no `rayon` feature).
+#[cfg(not(feature = "rayon"))]
+fn warp_rows<T: Sample, const C: usize>(src: &[T], g: &Geometry, dst: &mut [T]) {
+    let row_len = g.dst_width * C;
+    dst.chunks_mut(BAND * row_len)
         .enumerate()
         .for_each(|(band_index, band)| warp_band::<T, C>(src, g, band_index, band));
 }

@@ -12,7 +12,8 @@
 //! | `refine.rs` | `refine_homography`, `RefineResult` |
 //! | `homography.rs` | `project`, `invert`, `compose`, `normalize` |
 //! | `homography_class.rs` | `Homography` |
-//! | `robust.rs` | `estimate_homography`, `find_homography`, `estimate_homography_batch` |
+//! | `robust.rs` | `estimate_homography`, `estimate_homography_batch` |
+//! | `opencv.rs` | `find_homography` (OpenCV's `cv2.findHomography` signature) |
 //! | `result.rs` | `RobustResult`, `Degeneracy` |
 //! | `pitch.rs` | `Pitch`, `calibrate_pitch`, `PitchCalibration`, tira-teima results |
 //! | `robot.rs` | `homog.robot`: `detect`, `calibrate`, `VirtualMap` |
@@ -24,6 +25,7 @@ mod errors;
 mod homography;
 mod homography_class;
 mod names;
+mod opencv;
 mod pitch;
 mod refine;
 mod result;

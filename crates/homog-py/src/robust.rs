@@ -1,13 +1,11 @@
-//! Robust estimation: `estimate_homography`, `find_homography` (OpenCV-shaped) and
-//! `estimate_homography_batch` (worker threads, GIL released while solving).
+//! Robust estimation: `estimate_homography` and `estimate_homography_batch` (worker threads,
+//! GIL released while solving). `find_homography` (OpenCV's signature) is in `opencv.rs`.
 //!
 //! The keyword names are exactly `RobustOptions::FIELD_NAMES` and the defaults come from
 //! `RobustOptions::default()`; the `text_signature`s repeat them for `help()` and
 //! `inspect.signature`, and `tests/python/test_parity.py` checks that they agree.
 
 use homog_core::{Point2, RobustMethod, RobustOptions, RobustReport};
-use numpy::ndarray::Array2;
-use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -75,14 +73,14 @@ impl Problem {
 
 /// The arguments of one call, the point arrays read in place where possible (no copy: see
 /// [`convert::PointsArg`]).
-struct Call<'py> {
-    src: convert::PointsArg<'py>,
-    dst: convert::PointsArg<'py>,
-    quality: Option<Vec<f64>>,
+pub(crate) struct Call<'py> {
+    pub src: convert::PointsArg<'py>,
+    pub dst: convert::PointsArg<'py>,
+    pub quality: Option<Vec<f64>>,
 }
 
 impl<'py> Call<'py> {
-    fn new(
+    pub fn new(
         src: &Bound<'py, PyAny>,
         dst: &Bound<'py, PyAny>,
         quality: Option<&Bound<'py, PyAny>>,
@@ -95,7 +93,7 @@ impl<'py> Call<'py> {
     }
 
     /// Solve with the GIL released.
-    fn solve(
+    pub fn solve(
         &self,
         py: Python<'_>,
         base: &RobustOptions<'static>,
@@ -129,8 +127,9 @@ fn solve(
 ///     src: (N, 2) or (N, 1, 2) source points (float64, float32, integers, nested lists).
 ///     dst: (N, 2) or (N, 1, 2) destination points.
 ///     method: ``"lo-ransac"`` (default: MSAC cost + local optimisation), ``"ransac"``
-///         (inlier count), ``"msac"`` (truncated quadratic) or ``"magsac"`` (σ-consensus,
-///         ``threshold`` is σ_max).
+///         (inlier count), ``"msac"`` (truncated quadratic), ``"magsac"`` (σ-consensus,
+///         ``threshold`` is σ_max) or ``"lmeds"`` (least median of squares: the threshold is
+///         derived from the median residual, ``threshold`` is ignored; ≤ 50 % outliers).
 ///     threshold: inlier threshold on the forward transfer error ``‖π(H·x_src) − x_dst‖``,
 ///         pixels of the destination image (OpenCV's ``ransacReprojThreshold``). Default 3.
 ///     confidence: confidence of the adaptive termination, in (0, 1). Default 0.999.
@@ -213,89 +212,6 @@ pub fn estimate_homography(
     Ok(report.into())
 }
 
-/// ``estimate_homography`` shaped like OpenCV's ``cv2.findHomography``.
-///
-/// Returns ``(H, mask)`` with H a (3, 3) float64 array and mask a (N, 1) uint8 array (1 for
-/// inliers), or ``(None, None)`` when no model is found (DegenerateError / NoConsensusError),
-/// as OpenCV does. Bad input still raises. ``threshold`` is OpenCV's
-/// ``ransacReprojThreshold`` (pixels, forward error); the other keywords are those of
-/// :func:`estimate_homography`.
-///
-/// Example:
-///     >>> import numpy as np, homog
-///     >>> src = np.array([[0, 0], [100, 0], [100, 100], [0, 100], [50, 50], [20, 80]], float)
-///     >>> H, mask = homog.find_homography(src, 2 * src + 1, "ransac", 3.0)
-///     >>> (H.round(9) + 0.0).tolist(), mask.dtype, mask.shape
-///     ([[2.0, 0.0, 1.0], [0.0, 2.0, 1.0], [0.0, 0.0, 1.0]], dtype('uint8'), (6, 1))
-///     >>> homog.find_homography(src, np.zeros((6, 2)))      # no model: like OpenCV
-///     (None, None)
-#[pyfunction]
-#[pyo3(
-    signature = (
-        src, dst,
-        method = defaults().method.as_str().to_owned(),
-        threshold = defaults().threshold,
-        *,
-        confidence = defaults().confidence,
-        max_iterations = defaults().max_iterations,
-        min_iterations = defaults().min_iterations,
-        max_sample_draws = defaults().max_sample_draws,
-        seed = defaults().seed,
-        quality = None,
-        refine = defaults().refine,
-    ),
-    text_signature = "(src, dst, method='lo-ransac', threshold=3.0, *, confidence=0.999, \
-                      max_iterations=10000, min_iterations=0, max_sample_draws=0, seed=0, \
-                      quality=None, refine=True)"
-)]
-#[allow(
-    clippy::too_many_arguments,
-    clippy::needless_pass_by_value,
-    clippy::type_complexity
-)]
-pub fn find_homography<'py>(
-    py: Python<'py>,
-    src: &Bound<'py, PyAny>,
-    dst: &Bound<'py, PyAny>,
-    method: String,
-    threshold: f64,
-    confidence: f64,
-    max_iterations: usize,
-    min_iterations: usize,
-    max_sample_draws: usize,
-    seed: u64,
-    quality: Option<&Bound<'py, PyAny>>,
-    refine: bool,
-) -> PyResult<(
-    Option<Bound<'py, PyArray2<f64>>>,
-    Option<Bound<'py, PyArray2<u8>>>,
-)> {
-    let call = Call::new(src, dst, quality)?;
-    let base = base_options(
-        &method,
-        threshold,
-        confidence,
-        max_iterations,
-        min_iterations,
-        max_sample_draws,
-        seed,
-        refine,
-    )?;
-    match call.solve(py, &base) {
-        Ok(report) => {
-            let mask = Array2::from_shape_fn((report.inliers.len(), 1), |(i, _)| {
-                u8::from(report.inliers[i])
-            });
-            Ok((
-                Some(convert::mat3(py, &report.h.to_rows())),
-                Some(PyArray2::from_owned_array(py, mask)),
-            ))
-        }
-        Err(e) if e.is_no_model() => Ok((None, None)),
-        Err(e) => Err(to_py_err(e)),
-    }
-}
-
 /// `err` again, with `pairs[i]: ` in front of its message and `pair_index = i` set.
 fn in_pair(py: Python<'_>, err: &PyErr, index: usize) -> PyErr {
     let rebuilt = err
@@ -341,16 +257,22 @@ fn pair_item(item: &Bound<'_, PyAny>) -> PyResult<Problem> {
 ///     pairs: a sequence (any iterable) of ``(src, dst)`` or ``(src, dst, quality)``.
 ///     method, threshold, confidence, max_iterations, min_iterations, max_sample_draws,
 ///     seed, refine: as in :func:`estimate_homography`.
+///     errors: ``"raise"`` (default) or ``"return"``: what a failing pair does (below).
 ///
 /// Returns:
-///     ``list[RobustResult]``, in the order of ``pairs``.
+///     A list in the order of ``pairs``: a :class:`RobustResult` per pair; with
+///     ``errors="return"``, a failing pair's exception object in its place (the class
+///     ``estimate_homography`` would raise, message starting ``pairs[i]: ``, ``pair_index``
+///     set to ``i``) and every other result kept. Test with ``isinstance(x, Exception)``.
 ///
 /// Raises:
-///     One error, of the class ``estimate_homography`` would raise for that pair, its
-///     message starting ``pairs[i]: `` and its ``pair_index`` attribute set to ``i``. Every
-///     item is converted before anything is solved, so a shape / dtype / structure error
-///     (ValueError, TypeError) of any pair comes first; otherwise it is the error of the
-///     lowest-index pair whose estimation fails (e.g. NonFiniteError, NoConsensusError).
+///     With ``errors="raise"``: one error, of the class ``estimate_homography`` would raise
+///     for that pair, its message starting ``pairs[i]: `` and its ``pair_index`` attribute
+///     set to ``i``. Every item is converted before anything is solved, so a shape / dtype /
+///     structure error (ValueError, TypeError) of any pair comes first; otherwise it is the
+///     error of the lowest-index pair whose estimation fails (e.g. NonFiniteError,
+///     NoConsensusError). Invalid options and an unknown ``errors`` raise in both modes, and
+///     so does an iterable that fails while being iterated.
 ///
 /// Example:
 ///     >>> import numpy as np, homog
@@ -360,6 +282,9 @@ fn pair_item(item: &Bound<'_, PyAny>) -> PyResult<Problem> {
 ///     [6, 6]
 ///     >>> rs[1] == homog.estimate_homography(src, 2 * src, seed=3)
 ///     True
+///     >>> out = homog.estimate_homography_batch([(src, src + 5), (src[:3], src[:3])], errors="return")
+///     >>> out[0].num_inliers, type(out[1]).__name__, out[1].pair_index
+///     (6, 'TooFewPointsError', 1)
 #[pyfunction]
 #[pyo3(
     signature = (
@@ -372,10 +297,11 @@ fn pair_item(item: &Bound<'_, PyAny>) -> PyResult<Problem> {
         max_sample_draws = defaults().max_sample_draws,
         seed = defaults().seed,
         refine = defaults().refine,
+        errors = "raise".to_owned(),
     ),
     text_signature = "(pairs, *, method='lo-ransac', threshold=3.0, confidence=0.999, \
                       max_iterations=10000, min_iterations=0, max_sample_draws=0, seed=0, \
-                      refine=True)"
+                      refine=True, errors='raise')"
 )]
 #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
 pub fn estimate_homography_batch(
@@ -389,7 +315,17 @@ pub fn estimate_homography_batch(
     max_sample_draws: usize,
     seed: u64,
     refine: bool,
-) -> PyResult<Vec<RobustResult>> {
+    errors: String,
+) -> PyResult<Vec<Py<PyAny>>> {
+    let keep_going = match errors.as_str() {
+        "raise" => false,
+        "return" => true,
+        other => {
+            return Err(crate::errors::InvalidOptionError::new_err(format!(
+                "invalid option `errors`: expected 'raise' or 'return', got {other:?}"
+            )))
+        }
+    };
     let base = base_options(
         &method,
         threshold,
@@ -400,13 +336,23 @@ pub fn estimate_homography_batch(
         seed,
         refine,
     )?;
-    let reports = solve_overlapped(py, pairs, &base)?;
+    let reports = solve_overlapped(py, pairs, &base, keep_going)?;
     reports
         .into_iter()
         .enumerate()
         .map(|(i, r)| {
-            r.map(RobustResult::from)
-                .map_err(|e| in_pair(py, &to_py_err(e), i))
+            let failed = match r {
+                Ok(Ok(report)) => {
+                    return Ok(Bound::new(py, RobustResult::from(report))?.into_any().unbind())
+                }
+                Ok(Err(e)) => in_pair(py, &to_py_err(e), i),
+                Err(converting) => converting,
+            };
+            if keep_going {
+                Ok(failed.into_value(py).into_any())
+            } else {
+                Err(failed)
+            }
         })
         .collect()
 }
@@ -440,21 +386,29 @@ const BATCH_CHUNK: usize = 32;
 /// overlapping it with the estimation is what lets 2 cores approach 2× over a loop of single
 /// calls. When the pool falls behind, this thread solves a chunk itself (GIL released), which
 /// keeps only a few converted chunks alive at a time. A conversion error is returned once the
-/// chunks already handed over are done (their results are discarded).
+/// chunks already handed over are done (their results are discarded) — unless `keep_going`:
+/// then an item that fails to convert gets its error (`pairs[i]: …`) in its place (`Err`) and
+/// the rest are solved.
 fn solve_overlapped(
     py: Python<'_>,
     pairs: &Bound<'_, PyAny>,
     base: &RobustOptions<'static>,
-) -> PyResult<Vec<homog_core::Result<RobustReport>>> {
+    keep_going: bool,
+) -> PyResult<Vec<Result<homog_core::Result<RobustReport>, PyErr>>> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     use std::sync::Mutex;
-    type Solved = Vec<(usize, Vec<homog_core::Result<RobustReport>>)>;
+    type Solved = Vec<(usize, Vec<Option<homog_core::Result<RobustReport>>>)>;
+    // items that failed to convert (with `keep_going`), by index
+    let mut unconverted: Vec<(usize, PyErr)> = Vec::new();
     let pairs = pairs.clone().unbind();
     let max_pending = 2 * batch_pool().current_num_threads();
     let solved: Mutex<Solved> = Mutex::new(Vec::new());
     let pending = AtomicUsize::new(0);
-    let solve_chunk = |first: usize, chunk: Vec<Problem>| {
-        let out: Vec<_> = chunk.iter().map(|p| p.solve(base)).collect();
+    let solve_chunk = |first: usize, chunk: Vec<Option<Problem>>| {
+        let out: Vec<_> = chunk
+            .iter()
+            .map(|p| p.as_ref().map(|p| p.solve(base)))
+            .collect();
         if let Ok(mut v) = solved.lock() {
             v.push((first, out));
         }
@@ -465,7 +419,7 @@ fn solve_overlapped(
                 let mut chunk = Vec::with_capacity(BATCH_CHUNK);
                 let mut first = 0;
                 let mut count = 0;
-                let hand_over = |first: usize, chunk: Vec<Problem>| {
+                let hand_over = |first: usize, chunk: Vec<Option<Problem>>| {
                     if pending.load(Ordering::Acquire) >= max_pending {
                         // the pool is behind: solve this chunk here, without the GIL (the pool
                         // has one thread fewer than the CPUs, so this thread is the last one)
@@ -480,10 +434,15 @@ fn solve_overlapped(
                     }
                 };
                 for (i, item) in pairs.bind(py).try_iter()?.enumerate() {
-                    let p = item
-                        .and_then(|it| pair_item(&it))
-                        .map_err(|e| in_pair(py, &e, i))?;
-                    chunk.push(p);
+                    let item = item?; // a failing iterator ends the batch in both modes
+                    match pair_item(&item).map_err(|e| in_pair(py, &e, i)) {
+                        Ok(p) => chunk.push(Some(p)),
+                        Err(e) if keep_going => {
+                            unconverted.push((i, e));
+                            chunk.push(None);
+                        }
+                        Err(e) => return Err(e),
+                    }
                     count += 1;
                     if chunk.len() == BATCH_CHUNK {
                         hand_over(first, std::mem::take(&mut chunk));
@@ -507,7 +466,19 @@ fn solve_overlapped(
             "a batch worker panicked",
         ));
     }
-    Ok(out)
+    let mut unconverted = unconverted.into_iter().peekable();
+    out.into_iter()
+        .enumerate()
+        .map(|(i, r)| match r {
+            Some(r) => Ok(Ok(r)),
+            None => match unconverted.next_if(|(j, _)| *j == i) {
+                Some((_, e)) => Ok(Err(e)),
+                None => Err(pyo3::exceptions::PyRuntimeError::new_err(
+                    "a batch item lost its conversion error",
+                )),
+            },
+        })
+        .collect()
 }
 
 /// `RobustOptions::default()` as a dict keyed by `RobustOptions::FIELD_NAMES` (for tests).
@@ -536,7 +507,7 @@ fn _robust_option_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// Add the functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(estimate_homography, m)?)?;
-    m.add_function(wrap_pyfunction!(find_homography, m)?)?;
+    m.add_function(wrap_pyfunction!(crate::opencv::find_homography, m)?)?;
     m.add_function(wrap_pyfunction!(estimate_homography_batch, m)?)?;
     // private helpers for the tests: `setattr` keeps them out of `__all__`
     m.setattr(

@@ -92,7 +92,7 @@ fn parse_problem(obj: &Map<String, Value>, defaults: &MethodSpec) -> Result<Prob
     if let Some(m) = obj.get("method") {
         let s = m.as_str().ok_or("\"method\" must be a string")?;
         spec.method = MethodArg::from_str(s, false).map_err(|_| {
-            format!("unknown method \"{s}\" (expected gauss-jordan, exact, dlt, ransac, msac, magsac or lo-ransac)")
+            format!("unknown method \"{s}\" (expected gauss-jordan, exact, dlt, ransac, msac, magsac, lo-ransac or lmeds)")
         })?;
     }
     spec.threshold = get_f64(obj, "threshold")?.or(spec.threshold);

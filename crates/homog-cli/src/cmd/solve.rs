@@ -1,6 +1,6 @@
 //! `homog solve`: correspondences → H (and the robust report).
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 
 use anyhow::{bail, Result};
 use homog_core::{
@@ -10,11 +10,24 @@ use homog_core::{
 
 use crate::cmd::Status;
 use crate::config::{SolveConfig, Solver, SolverMethod};
-use crate::input::read_correspondences;
+use crate::input::{read_correspondences, InputPath};
 use crate::output::{self, DegeneracyJson, SolveReport};
+
+/// What `homog solve` prints to stderr before it waits for correspondences typed on a terminal
+/// (otherwise a user who forgot the FILE sees nothing happen).
+pub const STDIN_HINT: &str = "homog solve: reading correspondences from the terminal \
+     (x_src y_src x_dst y_dst a line, Ctrl-D to end); pass a FILE or pipe one in (see --help)";
+
+/// The hint to print: only when the input is standard input and that is a terminal.
+pub fn stdin_hint(input: &InputPath, stdin_is_terminal: bool) -> Option<&'static str> {
+    (input.is_stdin() && stdin_is_terminal).then_some(STDIN_HINT)
+}
 
 /// Run `homog solve`.
 pub fn run(cfg: &SolveConfig) -> Result<Status> {
+    if let Some(hint) = stdin_hint(&cfg.input, std::io::stdin().is_terminal()) {
+        eprintln!("{hint}");
+    }
     let data = read_correspondences(
         &cfg.input,
         cfg.columns.as_deref(),
@@ -104,4 +117,17 @@ pub fn solve(
             rep
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_stdin_hint_only_for_a_terminal_on_standard_input() {
+        assert_eq!(stdin_hint(&InputPath::Stdin, true), Some(STDIN_HINT));
+        assert_eq!(stdin_hint(&InputPath::Stdin, false), None);
+        assert_eq!(stdin_hint(&InputPath::File("m.txt".into()), true), None);
+        assert!(!STDIN_HINT.contains('\n'));
+    }
 }

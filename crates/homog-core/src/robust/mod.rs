@@ -5,7 +5,7 @@
 //! |---|---|---|
 //! | sampler | `sampler.rs` | [`UniformSampler`] (seeded), [`ProsacSampler`] (quality-sorted) |
 //! | minimal solver + sample checks | `solvers/minimal.rs` | closed form, collinearity + orientation |
-//! | scorer | `scorer.rs` | [`RansacScorer`], [`MsacScorer`] (default), [`MagsacScorer`] |
+//! | scorer | `scorer.rs`, `lmeds.rs` | [`RansacScorer`], [`MsacScorer`] (default), [`MagsacScorer`]; [`LmedsScorer`] (median, its own search loop) |
 //! | verification | `sprt.rs`, `kernel.rs` | SPRT + exact early bail, runtime-dispatched AVX2 kernel |
 //! | local optimisation | `local_opt.rs` | iterated weighted DLT on each new best |
 //! | termination | `termination.rs` | adaptive by confidence, capped by `max_iterations` |
@@ -21,6 +21,7 @@ mod degeneracy;
 mod driver;
 mod inliers;
 mod kernel;
+mod lmeds;
 mod local_opt;
 mod options;
 mod polish;
@@ -34,9 +35,11 @@ mod termination;
 
 pub(crate) use degeneracy::assess;
 pub use degeneracy::{CONDITIONING_TOLERANCE, OFF_LINE_FACTOR, SPREAD_FACTOR};
-pub(crate) use driver::{run, LoopConfig};
+pub(crate) use driver::{run, LoopConfig, LoopResult};
 pub(crate) use kernel::cost_of;
 pub use kernel::{msac_score, Isa, SoaData};
+pub(crate) use lmeds::search as lmeds_search;
+pub use lmeds::{LmedsScorer, LMEDS_INLIER_RATIO, LMEDS_INLIER_SIGMAS, LMEDS_SIGMA_FACTOR};
 pub(crate) use local_opt::{normal_matrix, refit, spectrum, LoScratch, Matrix9, POLISH_MAX_ROUNDS};
 pub use options::{
     RobustMethod, RobustOptions, DEFAULT_CONFIDENCE, DEFAULT_DRAWS_PER_ITERATION,

@@ -29,15 +29,21 @@ pub enum RobustMethod {
     /// (the default: the most accurate and the fastest in our benchmarks).
     #[default]
     LoRansac,
+    /// Least median of squares (OpenCV's `LMEDS`): the sampled model with the smallest median
+    /// squared residual; the inlier threshold is derived from that median
+    /// (`2.5 · 1.4826 · (1 + 5/(N − 4)) · √median`), so `threshold` is ignored. Breaks down
+    /// beyond 50 % outliers.
+    Lmeds,
 }
 
 impl RobustMethod {
     /// Every method, in documentation order.
-    pub const ALL: [RobustMethod; 4] = [
+    pub const ALL: [RobustMethod; 5] = [
         RobustMethod::Ransac,
         RobustMethod::Msac,
         RobustMethod::Magsac,
         RobustMethod::LoRansac,
+        RobustMethod::Lmeds,
     ];
 
     /// The kebab-case name (`"lo-ransac"`), as Python and the CLI spell it.
@@ -51,6 +57,7 @@ impl RobustMethod {
             RobustMethod::Msac => "msac",
             RobustMethod::Magsac => "magsac",
             RobustMethod::LoRansac => "lo-ransac",
+            RobustMethod::Lmeds => "lmeds",
         }
     }
 }
@@ -72,7 +79,7 @@ impl std::str::FromStr for RobustMethod {
             .ok_or_else(|| Error::InvalidOption {
                 name: "method",
                 reason: format!(
-                    "unknown method {s:?} (expected ransac, msac, magsac or lo-ransac)"
+                    "unknown method {s:?} (expected ransac, msac, magsac, lo-ransac or lmeds)"
                 ),
             })
     }
