@@ -24,15 +24,14 @@ const COLLINEAR_FLATNESS: f64 = 1e-18;
 /// instead of the hard inliers: cutting the residual distribution at the threshold biases the
 /// fit toward the model that made the cut (on the synthetic benchmark, LS on the hard inliers
 /// was 4–5 % above the least-squares fit to the true inliers at N = 1000–5000; this is within
-/// 2.5 %), and on homogr it halves the seeds with a pair above 5 px. Measured 2026-12-13:
-/// hard inliers within 1.5·t or 2·t fixed the synthetic ratio but hurt homogr (BruggeTower 11
-/// of 24 seeds above 5 px at 1.5·t); Tukey with c = 2·t, 2.5·t, 3·t: 2 has the fewest bad
-/// seeds on homogr (BruggeTower 0/24 instead of 5/24), 3 the best synthetic ratio.
+/// 2.5 %), and on homogr it halves the seeds with a pair above 5 px. Hard inliers within a
+/// wider band fix the synthetic ratio but hurt homogr; among Tukey widths of 2, 2.5 and 3
+/// thresholds, 2 has the fewest bad seeds on homogr and 3 the best synthetic ratio.
 const LM_WIDTH: f64 = 2.0;
 
 /// LM iterations of the final polish: it starts from the converged DLT refit, and a second
-/// step changed no homogr pair by more than 0.01 px nor the synthetic e_gt (measured
-/// 2026-12-13), while costing a pass over the inliers.
+/// step changes no homogr pair by more than 0.01 px nor the synthetic e_gt, while costing a
+/// pass over the inliers.
 const POLISH_LM_ITERATIONS: usize = 1;
 
 /// Robustly estimate `H` with `x_dst ~ H · x_src` from correspondences with outliers.
@@ -63,7 +62,7 @@ pub fn estimate_homography(
         check_per_point(q, src.len(), "quality", false)?;
     }
     // Buffers are reused across calls on the same thread: fresh N-sized allocations on every
-    // call cost page faults once glibc has returned the heap top to the OS (FLOOR.md).
+    // call cost page faults once glibc has returned the heap top to the OS.
     WORKSPACE.with(|cell| match cell.try_borrow_mut() {
         Ok(mut ws) => solve(src, dst, opts, &mut ws),
         Err(_) => solve(src, dst, opts, &mut Workspace::default()),

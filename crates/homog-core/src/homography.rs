@@ -5,7 +5,8 @@ use nalgebra::{Matrix3, Vector3};
 use crate::error::{Error, Result};
 use crate::types::Point2;
 
-/// Relative size below which `h33` is treated as zero when normalising (SPEC §1).
+/// Relative size below which `h33` is treated as zero when normalising: H is scaled to
+/// `h33 = 1` when `|h33| ≥ H33_RELATIVE_TOLERANCE · ‖H‖_F`, else to unit Frobenius norm.
 pub const H33_RELATIVE_TOLERANCE: f64 = 1e-8;
 
 /// How a [`Homography`]'s scale was fixed.
@@ -319,7 +320,8 @@ pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
     Ok(())
 }
 
-/// Apply the SPEC §1 normalisation rule to a raw matrix.
+/// Apply the normalisation rule to a raw matrix: `h33 = 1` when `|h33| ≥ 1e-8·‖H‖_F`, else
+/// unit Frobenius norm (see [`H33_RELATIVE_TOLERANCE`]).
 pub(crate) fn normalize_matrix(m: &Matrix3<f64>) -> Result<(Matrix3<f64>, Normalization)> {
     check_matrix(m)?;
     let n = m.norm();

@@ -1,5 +1,5 @@
 //! Levenberg–Marquardt refinement of a homography on the geometric error, with the covariance
-//! of H (SPEC §2.3).
+//! of H.
 //!
 //! * Residuals are in **pixels** of the destination image (forward error `π(H·x_src) − x_dst`),
 //!   plus, with [`Residual::Symmetric`], the backward error `π(H⁻¹·x_dst) − x_src` in source

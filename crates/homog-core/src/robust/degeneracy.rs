@@ -1,4 +1,4 @@
-//! Degeneracy of a consensus set (SPEC §2.5): does it fix a homography at all?
+//! Degeneracy of a consensus set: does it fix a homography at all?
 //!
 //! The eigenvalue ratio of the inliers' scatter is not enough (197 points on a line + 3 off it
 //! fix H exactly, yet their ratio is ≈ 0.015). We use two measures together:

@@ -4,8 +4,8 @@
 //! Portability with speed: the generic kernel is compiled twice — for the baseline target
 //! (SSE2 on x86-64) and under `#[target_feature(enable = "avx2,fma")]` — and the AVX2 copy is
 //! chosen at run time ([`Isa::detect`]). Wheels and binaries therefore run on any x86-64 and
-//! still use 4-lane FMA arithmetic where the CPU has it. Two code-generation rules keep it fast
-//! (see `FLOOR.md`): `mul_add` only in the FMA instantiation (elsewhere it is a libm call), and
+//! still use 4-lane FMA arithmetic where the CPU has it. Two code-generation rules keep it fast:
+//! `mul_add` only in the FMA instantiation (elsewhere it is a libm call), and
 //! integer inlier counts (mixing float selects made LLVM emit branches).
 
 #![allow(unsafe_code)]
@@ -195,8 +195,8 @@ const LANES: usize = 8;
 
 /// The cost and the inlier count of a block of squared residuals. On the baseline path the
 /// count is kept in f64 lanes (exact below 2⁵³): integer lanes from a float compare were
-/// extracted to eight scalar adds there (SSE2 has no 64-bit lane compare), 1.60 → 1.42 µs per
-/// N = 1000 score; on the AVX2 path integer lanes are faster (0.60 against 0.64 µs).
+/// extracted to eight scalar adds there (SSE2 has no 64-bit lane compare), which is slower;
+/// on the AVX2 path integer lanes are the faster choice.
 #[inline(always)]
 fn block_cost<S: Scorer, const FMA: bool>(buf: &[f64], scorer: S, t2: f64) -> (f64, usize) {
     let mut acc = [0.0f64; LANES];

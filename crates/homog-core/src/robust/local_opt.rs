@@ -177,8 +177,8 @@ fn smallest_eigenvector(m: &Matrix9) -> Option<[f64; 9]> {
 
 /// Smallest eigenvector of a normal matrix from [`normal_matrix`] by inverse iteration
 /// warm-started at the current model: 2 solves with the block solver
-/// ([`BlockSolver`]), ≈ 8× cheaper than a full eigen-decomposition (FLOOR.md measured 3
-/// steps to give the same H to 1e-13; from a warm start, with the DLT's null direction well
+/// ([`BlockSolver`]), ≈ 8× cheaper than a full eigen-decomposition (3 steps give the same H
+/// as the eigen-decomposition to 1e-13; from a warm start, with the DLT's null direction well
 /// separated, 2 reach the noise level on the synthetic and homogr data). `None` if the shifted
 /// matrix is not positive definite.
 fn inverse_iteration(isa: Isa, m: &Matrix9, warm: &[f64; 9]) -> Option<[f64; 9]> {

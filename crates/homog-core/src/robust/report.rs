@@ -29,7 +29,8 @@ impl StopReason {
     }
 }
 
-/// The degeneracy diagnostics of the final consensus set (SPEC §2.5). A set that fails them is
+/// The degeneracy diagnostics of the final consensus set (see `degeneracy.rs`: off-line
+/// inliers, DLT conditioning, spread). A set that fails them is
 /// reported as [`crate::Error::Degenerate`]; these are the numbers of one that passed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Degeneracy {

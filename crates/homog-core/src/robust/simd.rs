@@ -1,7 +1,7 @@
 //! Hand-written AVX2 + FMA versions of the per-inlier passes (x86-64 only, chosen at run time
 //! like the scoring kernel). LLVM does not vectorise these reductions — 12 to 28 accumulators
-//! across points — in any portable formulation tried (FLOOR.md found the same for the DLT
-//! normal matrix), so they are spelled out with `std::arch` intrinsics: one 4-lane register
+//! across points — in any portable formulation tried (the same holds for the DLT normal
+//! matrix), so they are spelled out with `std::arch` intrinsics: one 4-lane register
 //! per accumulator, unit-stride loads over the compacted inliers. The portable generic
 //! versions beside each caller are the baseline path and the reference the tests compare with.
 //!
