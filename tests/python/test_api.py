@@ -116,7 +116,7 @@ def test_arrays_read_in_place_are_released(problem: Problem) -> None:
     assert np.allclose(homog.estimate_homography(src, src).H, np.eye(3), atol=1e-9)
     with pytest.raises(homog.DegenerateError):
         homog.estimate_homography(src, np.zeros_like(src))
-    H, mask = homog.find_homography(src, problem.dst)
+    H, mask = homog.find_homography(src, problem.dst, "lo-ransac", confidence=0.999, max_iterations=10000)
     assert np.array_equal(H, ref.H) and mask.ravel().astype(bool).tolist() == ref.inliers.tolist()
     src[0] += 1000.0  # writable again, and the next call reads the new values
     assert not homog.estimate_homography(src, problem.dst).inliers[0]
@@ -273,7 +273,7 @@ def test_estimate_homography_result(problem: Problem) -> None:
     assert "Degeneracy(off_line_inliers=" in repr(d)
 
 
-@pytest.mark.parametrize("method", ["ransac", "msac", "magsac", "lo-ransac"])
+@pytest.mark.parametrize("method", ["ransac", "msac", "magsac", "lo-ransac", "lmeds"])
 def test_every_method_finds_the_model(method: str, problem: Problem) -> None:
     r = homog.estimate_homography(problem.src, problem.dst, method=method)  # type: ignore[arg-type]
     err = np.linalg.norm(apply(r.H, problem.src[problem.is_inlier]) - apply(problem.H, problem.src[problem.is_inlier]), axis=1)
@@ -310,7 +310,8 @@ def test_find_homography_is_opencv_shaped(problem: Problem) -> None:
     assert H is not None and mask is not None
     assert H.shape == (3, 3) and H.dtype == np.float64
     assert mask.shape == (200, 1) and mask.dtype == np.uint8 and set(np.unique(mask)) <= {0, 1}
-    r = homog.estimate_homography(problem.src, problem.dst, method="ransac", threshold=3.0)
+    # OpenCV's defaults: confidence 0.995, 2000 iterations
+    r = homog.estimate_homography(problem.src, problem.dst, method="ransac", threshold=3.0, confidence=0.995, max_iterations=2000)
     assert np.array_equal(H, r.H) and np.array_equal(mask[:, 0].astype(bool), r.inliers)
     # OpenCV's (N, 1, 2) float32 layout
     H32, _ = homog.find_homography(problem.src.astype(np.float32).reshape(-1, 1, 2), problem.dst.astype(np.float32).reshape(-1, 1, 2))
@@ -320,9 +321,10 @@ def test_find_homography_is_opencv_shaped(problem: Problem) -> None:
 def test_find_homography_returns_none_none_without_a_model() -> None:
     x = np.linspace(0, 500, 50)
     line = np.c_[x, 0.5 * x + 3]
-    assert homog.find_homography(line, line + 1) == (None, None)  # Degenerate
+    assert homog.find_homography(line, line + 1, "lo-ransac") == (None, None)  # Degenerate
+    assert homog.find_homography(line, line + 1) == (None, None)  # method 0: degenerate too
     rng = np.random.default_rng(2)
-    assert homog.find_homography(rng.uniform(0, 1000, (8, 2)), rng.uniform(0, 1000, (8, 2))) == (None, None)  # NoConsensus
+    assert homog.find_homography(rng.uniform(0, 1000, (8, 2)), rng.uniform(0, 1000, (8, 2)), "lo-ransac") == (None, None)  # NoConsensus
     with pytest.raises(homog.NonFiniteError):  # bad input still raises
         homog.find_homography(np.full((10, 2), np.nan), np.zeros((10, 2)))
     with pytest.raises(ValueError, match="dst must have shape"):

@@ -72,3 +72,36 @@ def test_batch_shape_and_structure_errors_name_the_pair() -> None:
             homog.estimate_homography_batch([good, item])  # type: ignore[list-item]
     with pytest.raises(TypeError):
         homog.estimate_homography_batch(5)  # type: ignore[arg-type]
+
+
+def test_errors_return_keeps_the_other_results() -> None:
+    x = np.linspace(0, 100, 30)
+    nan_dst = PAIRS[2].dst.copy()
+    nan_dst[5] = np.nan
+    pairs: list[object] = [(p.src, p.dst) for p in PAIRS] * 2  # 48: two chunks of the pool
+    pairs[2] = (PAIRS[2].src, nan_dst)  # NonFiniteError
+    pairs[7] = (np.c_[x, x], np.c_[x, 2 * x])  # DegenerateError
+    pairs[33] = (PAIRS[0].src, np.zeros((60, 3)))  # a shape error (ValueError), in a later chunk
+    pairs.append("not a pair")  # a structure error (TypeError), the last item
+    out = homog.estimate_homography_batch(pairs, seed=4, errors="return")  # type: ignore[arg-type]
+    assert len(out) == len(pairs)
+    failed = {i: e for i, e in enumerate(out) if isinstance(e, Exception)}
+    assert sorted(failed) == [2, 7, 33, len(pairs) - 1]
+    assert isinstance(failed[2], homog.NonFiniteError) and str(failed[2]).startswith("pairs[2]: ")
+    assert isinstance(failed[7], homog.DegenerateError) and "collinear" in str(failed[7])
+    assert type(failed[33]) is ValueError and str(failed[33]).startswith("pairs[33]: dst must have shape")
+    assert isinstance(failed[len(pairs) - 1], TypeError)
+    assert all(getattr(e, "pair_index") == i for i, e in failed.items())
+    # every other item is exactly its single call
+    for i, r in enumerate(out):
+        if i not in failed:
+            src, dst = pairs[i]  # type: ignore[misc]
+            assert r == homog.estimate_homography(src, dst, seed=4), i
+    # "raise" (the default) raises the first of them, as before
+    with pytest.raises(ValueError, match=r"^pairs\[33\]"):
+        homog.estimate_homography_batch(pairs, seed=4)  # type: ignore[arg-type]
+    with pytest.raises(homog.NonFiniteError, match=r"^pairs\[2\]"):
+        homog.estimate_homography_batch(pairs[:30], seed=4, errors="raise")  # type: ignore[arg-type]
+    with pytest.raises(homog.InvalidOptionError, match="`errors`"):
+        homog.estimate_homography_batch([], errors="ignore")  # type: ignore[call-overload]
+    assert homog.estimate_homography_batch([], errors="return") == []

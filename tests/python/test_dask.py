@@ -57,6 +57,24 @@ def test_estimate_many_reports_the_global_index(client: Any) -> None:
         homog.dask.estimate_many(pairs, thresh=2.0)
 
 
+def test_estimate_many_passes_errors_return_through(client: Any) -> None:
+    pairs = list(PAIRS)
+    bad = pairs[9][1].copy()
+    bad[4] = np.nan
+    pairs[9] = (pairs[9][0], bad)
+    pairs[2] = (pairs[2][0][:3], pairs[2][1][:3])
+    remote = homog.dask.estimate_many(db.from_sequence(pairs, npartitions=3), seed=2, errors="return")
+    local = homog.estimate_homography_batch(pairs, seed=2, errors="return")
+    assert len(remote) == len(local) == 12
+    for i, (a, b) in enumerate(zip(remote, local)):
+        if i in (2, 9):
+            # the global index, as the single-machine call gives it
+            assert type(a) is type(b) and str(a) == str(b) and a.pair_index == b.pair_index == i
+        else:
+            assert a == b, i
+    assert isinstance(remote[9], homog.NonFiniteError) and isinstance(remote[2], homog.TooFewPointsError)
+
+
 def test_module_docstring_examples_run(client: Any) -> None:
     for obj in (homog.dask, homog.dask.estimate_many):
         test = doctest.DocTestParser().get_doctest(obj.__doc__ or "", {}, "homog.dask", None, 0)

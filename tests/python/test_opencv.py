@@ -85,7 +85,9 @@ def test_results_have_opencvs_shapes_and_dtypes_for_every_method() -> None:
         assert H.shape == (3, 3) and H.dtype == np.float64 and H[2, 2] == 1.0, method
         assert mask.shape == (120, 1) and mask.dtype == np.uint8, method
         if method == 0:
-            assert mask.all()  # every point is used, as OpenCV's method 0 reports
+            # every point is fitted; the mask says which are within the threshold of the fit
+            err = np.linalg.norm(apply(H, src_pts.reshape(-1, 2)) - dst_pts.reshape(-1, 2), axis=1)
+            assert mask.ravel().tolist() == (err < 3.0).astype(int).tolist()
         else:
             assert mask.ravel().tolist() == truth.astype(int).tolist(), method
 
@@ -110,6 +112,10 @@ def test_method_constants_map_to_homog_methods() -> None:
     H0, mask0 = homog.find_homography(clean.src, clean.dst)
     fit = homog.refine_homography(clean.src, clean.dst, homog.homography_dlt(clean.src, clean.dst))
     assert mask0 is not None and mask0.all() and np.array_equal(H0, fit.H)
+    moved = clean.dst.copy()
+    moved[[3, 10]] += 40.0
+    _, mask1 = homog.find_homography(clean.src, moved, 0, 3.0)
+    assert mask1 is not None and mask1[[3, 10], 0].tolist() == [0, 0]
     H0n, _ = homog.find_homography(clean.src, clean.dst, refine=False)
     assert np.array_equal(H0n, homog.homography_dlt(clean.src, clean.dst))
 
@@ -164,22 +170,29 @@ def test_same_inliers_as_opencv_on_the_tutorial_call() -> None:
     )
     for seed in range(3):
         src_pts, dst_pts, truth = tutorial_points(n=150, outliers=0.3, seed=40 + seed)
-        for method in [cv2.RANSAC, cv2.LMEDS, cv2.USAC_MAGSAC, cv2.USAC_DEFAULT, 0]:
+        for method in [cv2.RANSAC, cv2.LMEDS, cv2.USAC_MAGSAC, cv2.USAC_DEFAULT]:
             M_cv, mask_cv = cv2.findHomography(src_pts, dst_pts, method, 5.0)
             M, mask = homog.find_homography(src_pts, dst_pts, method, 5.0)
             assert M is not None and mask is not None
             assert (M.shape, M.dtype, mask.shape, mask.dtype) == (M_cv.shape, M_cv.dtype, mask_cv.shape, mask_cv.dtype), method
-            if method != 0:
-                # well-separated outliers: both find exactly the true inliers
-                assert mask.ravel().tolist() == mask_cv.ravel().tolist() == truth.astype(int).tolist(), (seed, method)
-                inl = truth
-            else:
-                assert mask.all() and mask_cv.all()
-                inl = np.ones(len(truth), bool)
+            # well-separated outliers: both find exactly the true inliers
+            assert mask.ravel().tolist() == mask_cv.ravel().tolist() == truth.astype(int).tolist(), (seed, method)
             # the same model within the noise, over the inliers
-            s = src_pts.reshape(-1, 2)[inl].astype(np.float64)
+            s = src_pts.reshape(-1, 2)[truth].astype(np.float64)
             gap = np.linalg.norm(apply(M, s) - apply(M_cv, s), axis=1).max()
-            assert gap < (1.0 if method != 0 else 1e3), (seed, method, gap)
+            assert gap < 1.0, (seed, method, gap)
+    # method 0, least squares on every point: the same fit, the same mask (within the threshold)
+    p = make_problem(n=60, outliers=0.0, sigma=0.5, seed=44)
+    src_pts, dst_pts = p.src.astype(np.float32).reshape(-1, 1, 2), p.dst.astype(np.float32).reshape(-1, 1, 2)
+    dst_pts[[3, 10, 20]] += np.float32(25.0)
+    for thr in (1.0, 3.0):
+        M_cv, mask_cv = cv2.findHomography(src_pts, dst_pts, 0, thr)
+        M, mask = homog.find_homography(src_pts, dst_pts, 0, thr)
+        assert M is not None and mask is not None
+        assert (M.shape, M.dtype, mask.shape, mask.dtype) == (M_cv.shape, M_cv.dtype, mask_cv.shape, mask_cv.dtype)
+        assert mask.ravel().tolist() == mask_cv.ravel().tolist(), thr
+        s = src_pts.reshape(-1, 2).astype(np.float64)
+        assert np.linalg.norm(apply(M, s) - apply(M_cv, s), axis=1).max() < 0.05
     # no model: OpenCV returns None, (an empty mask in some versions); homog (None, None)
     x = np.linspace(0, 500, 50, dtype=np.float32)
     line = np.c_[x, 0.5 * x + 3].reshape(-1, 1, 2)

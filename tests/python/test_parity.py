@@ -43,7 +43,7 @@ def test_field_list_matches_the_rust_source_and_the_binary() -> None:
     assert list(homog._homog._ROBUST_FIELD_NAMES) == FIELDS
 
 
-@pytest.mark.parametrize("func", [homog.estimate_homography, homog.find_homography])
+@pytest.mark.parametrize("func", [homog.estimate_homography])
 def test_every_field_is_a_keyword_with_the_rust_default(func: object) -> None:
     params = inspect.signature(func).parameters  # type: ignore[arg-type]
     assert list(params)[:2] == ["src", "dst"]
@@ -59,15 +59,18 @@ def test_estimate_homography_options_are_keyword_only() -> None:
     params = inspect.signature(homog.estimate_homography).parameters
     assert all(params[n].kind is inspect.Parameter.KEYWORD_ONLY for n in FIELDS)
     fh = inspect.signature(homog.find_homography).parameters
-    assert fh["method"].kind is fh["threshold"].kind is inspect.Parameter.POSITIONAL_OR_KEYWORD  # as OpenCV
+    assert fh["method"].kind is fh["ransacReprojThreshold"].kind is inspect.Parameter.POSITIONAL_OR_KEYWORD  # as OpenCV
+    # homog's names of the options beside OpenCV's (tests/python/test_opencv.py checks the rest)
+    assert set(FIELDS) <= set(fh)
 
 
 def test_batch_takes_every_field_but_quality() -> None:
     params = inspect.signature(homog.estimate_homography_batch).parameters
     defaults = homog._homog._robust_option_defaults()
-    assert list(params) == ["pairs"] + [f for f in FIELDS if f != "quality"]
-    for name in list(params)[1:]:
+    assert list(params) == ["pairs"] + [f for f in FIELDS if f != "quality"] + ["errors"]
+    for name in list(params)[1:-1]:
         assert params[name].default == defaults[name]
+    assert params["errors"].default == "raise"
 
 
 def solve_help() -> tuple[Path, str]:

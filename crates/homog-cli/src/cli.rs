@@ -159,8 +159,8 @@ pub enum MethodArg {
     Magsac,
     /// LO-RANSAC: MSAC plus local optimisation (default).
     LoRansac,
-    /// Least median of squares: no threshold (derived from the median residual, --threshold
-    /// is ignored); at most 50 % outliers.
+    /// Least median of squares: derives its inlier threshold from the median residual (the
+    /// threshold option is ignored); at most 50 % outliers.
     Lmeds,
 }
 

@@ -160,8 +160,8 @@ fn a_trailing_comma_is_not_a_fifth_field() {
     let plain = homog(&["solve", "--format", "text", &data("matches.txt")]);
     assert_eq!(stdout(&o), stdout(&plain));
     // an empty field in the middle is still an error
-    let f = write(&dir, "hole.csv", "1,2,,4\n");
-    assert_error(&homog(&["solve", &f]), 2, &["hole.csv:1:", "empty field"]);
+    let f = write(&dir, "hole.csv", "1,2,3,4\n5,6,,8\n");
+    assert_error(&homog(&["solve", &f]), 2, &["hole.csv:2:", "empty field"]);
 }
 
 #[test]
@@ -174,17 +174,31 @@ fn refine_and_no_refine_together_are_a_usage_error() {
 
 #[test]
 fn solve_on_a_terminal_prints_a_one_line_hint() {
-    // `script` gives the child a pseudo-terminal as stdin; the input typed is an empty file
-    // (EOF at once), so the run ends with the "no correspondences" error after the hint.
+    // `script` gives the child a pseudo-terminal as stdin; the Ctrl-D typed on it ends the
+    // input at once (and `timeout` bounds the run if it did not), so the run ends with the
+    // "no correspondences" error after the hint.
     let dir = scratch("pty");
     let log = dir.join("typescript");
-    let o = Command::new("script")
-        .args(["-qec", &format!("{BIN} solve"), log.to_str().unwrap()])
-        .stdin(std::process::Stdio::null())
-        .output();
-    let Ok(o) = o else {
+    let child = Command::new("script")
+        .args([
+            "-qec",
+            &format!("timeout 3 {BIN} solve"),
+            log.to_str().unwrap(),
+        ])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn();
+    let Ok(mut child) = child else {
         panic!("`script` (util-linux) is needed for this test");
     };
+    {
+        use std::io::Write;
+        let mut stdin = child.stdin.take().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        stdin.write_all(b"\x04").unwrap();
+    }
+    let o = child.wait_with_output().unwrap();
     let text = String::from_utf8_lossy(&o.stdout).replace('\r', "");
     assert!(
         text.contains("reading correspondences from the terminal"),
@@ -242,10 +256,11 @@ fn lmeds_is_a_method() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["method"], "lmeds");
     assert_eq!(v["lo_runs"], 0);
-    // every 6th of the 60 is an outlier
+    // every 6th of the 60 is an outlier (rows 5, 11, …, 59)
     let inliers = v["inliers"].as_array().unwrap();
+    assert_eq!(inliers.len(), 60);
     for (i, b) in inliers.iter().enumerate() {
-        assert_eq!(b.as_bool().unwrap(), i % 6 != 0, "row {i}");
+        assert_eq!(b.as_bool().unwrap(), i % 6 != 5, "row {i}");
     }
     assert!(stdout(&homog(&["solve", "--help"])).contains("lmeds"));
 }

@@ -160,7 +160,8 @@ fn fill_mask(out: &Bound<'_, PyAny>, mask: &Bound<'_, PyArray2<u8>>) -> PyResult
 /// Methods (OpenCV constant → what homog runs):
 ///
 /// ==================================  ==================================================
-/// ``0`` (default)                     all points: normalised DLT, then Levenberg–Marquardt
+/// ``0`` (default)                     all points: normalised DLT, then Levenberg–Marquardt;
+///                                     mask = the points within the threshold of that fit
 /// ``LMEDS`` (4)                       ``"lmeds"``: least median of squares (threshold
 ///                                     derived from the median, ``ransacReprojThreshold``
 ///                                     ignored)
@@ -196,7 +197,8 @@ fn fill_mask(out: &Bound<'_, PyAny>, mask: &Bound<'_, PyArray2<u8>>) -> PyResult
 ///
 /// Returns:
 ///     ``(H, mask)``: H a (3, 3) float64 array with ``H[2, 2] == 1``, mask a (N, 1) uint8
-///     array (1 = inlier; all ones for method 0). ``(None, None)`` when no model is found
+///     array (1 = inlier; for method 0, within ``ransacReprojThreshold`` of the fit, as
+///     OpenCV 5 reports it). ``(None, None)`` when no model is found
 ///     (degenerate data, no consensus), as OpenCV returns. Bad input raises.
 ///
 /// Example:
@@ -298,8 +300,7 @@ pub fn find_homography<'py>(
     let found = match plan {
         Plan::AllPoints => {
             let (src, dst) = (call.src.as_slice(), call.dst.as_slice());
-            py.detach(|| all_points(src, dst, refine))
-                .map(|h| (h, vec![true; src.len()]))
+            py.detach(|| all_points(src, dst, refine, threshold))
         }
         Plan::Robust { .. } => call.solve(py, &opts).map(|r| (r.h.to_rows(), r.inliers)),
     };
@@ -318,14 +319,22 @@ pub fn find_homography<'py>(
 }
 
 /// OpenCV's method 0: the normalised DLT on every point, then (with `refine`) LM on the
-/// forward error.
-fn all_points(src: &[Point2], dst: &[Point2], refine: bool) -> homog_core::Result<[[f64; 3]; 3]> {
-    let h = homography_dlt(src, dst, None)?;
+/// forward error; the mask marks the points within `threshold` pixels of the fit (as
+/// OpenCV 5 reports them).
+fn all_points(
+    src: &[Point2],
+    dst: &[Point2],
+    refine: bool,
+    threshold: f64,
+) -> homog_core::Result<([[f64; 3]; 3], Vec<bool>)> {
+    let mut h = homography_dlt(src, dst, None)?;
     if refine {
-        Ok(refine_homography(src, dst, &h, &RefineOptions::default())?
-            .h
-            .to_rows())
-    } else {
-        Ok(h.to_rows())
+        h = refine_homography(src, dst, &h, &RefineOptions::default())?.h;
     }
+    let within = src
+        .iter()
+        .zip(dst)
+        .map(|(s, d)| h.transfer_error(*s, *d) < threshold)
+        .collect();
+    Ok((h.to_rows(), within))
 }
