@@ -407,5 +407,8 @@ fn lmeds_on_exact_data_keeps_every_point() {
         ..opts
     };
     let r = estimate_homography(&p.src, &p.dst, &capped).unwrap();
-    assert_eq!((r.iterations, r.stop_reason), (20, StopReason::MaxIterations));
+    assert_eq!(
+        (r.iterations, r.stop_reason),
+        (20, StopReason::MaxIterations)
+    );
 }

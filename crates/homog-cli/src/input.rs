@@ -525,7 +525,9 @@ pub fn parse_homography(name: &str, text: &str) -> Result<Homography> {
         let skipped = text[..text.len() - trimmed.len()].matches('\n').count();
         let v: Value = serde_json::from_str(trimmed).map_err(|e| json_error(name, &e, skipped))?;
         json_rows(&v).ok_or_else(|| {
-            anyhow!("{name}: not an H file: a JSON array must be 3 rows of 3 numbers (or 9 numbers)")
+            anyhow!(
+                "{name}: not an H file: a JSON array must be 3 rows of 3 numbers (or 9 numbers)"
+            )
         })?
     } else if trimmed.starts_with('{') {
         let skipped = text[..text.len() - trimmed.len()].matches('\n').count();

@@ -288,9 +288,19 @@ mod tests {
             "0.0 1.0 0.0\n0.0 -2.5 0.0\n0.0 0.0 1.0\n"
         );
         let mut buf = Vec::new();
-        write_json(&mut buf, &HFile { h: rows, normalization: "h33" }).unwrap();
+        write_json(
+            &mut buf,
+            &HFile {
+                h: rows,
+                normalization: "h33",
+            },
+        )
+        .unwrap();
         let s = String::from_utf8(buf).unwrap();
         assert!(!s.contains("-0"), "{s}");
-        assert!(s.contains("[[0.0, 1.0, 0.0], [0.0, -2.5, 0.0], [0.0, 0.0, 1.0]]"), "{s}");
+        assert!(
+            s.contains("[[0.0, 1.0, 0.0], [0.0, -2.5, 0.0], [0.0, 0.0, 1.0]]"),
+            "{s}"
+        );
     }
 }

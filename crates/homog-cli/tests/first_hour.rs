@@ -1,7 +1,7 @@
 //! What stopped or confused a new user in the first hour (issue 15): each CLI papercut, and the
 //! README's shell session run as written against `tests/data/cli/`.
 
-#![allow(clippy::unwrap_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::format_collect, missing_docs)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -128,11 +128,7 @@ fn huge_coordinates_are_an_input_error() {
         .collect();
     let f = write(&dir, "huge.txt", &rows);
     for method in ["lo-ransac", "ransac", "lmeds"] {
-        assert_error(
-            &homog(&["solve", "--method", method, &f]),
-            2,
-            &["overflow"],
-        );
+        assert_error(&homog(&["solve", "--method", method, &f]), 2, &["overflow"]);
     }
 }
 
@@ -223,10 +219,16 @@ fn solve_on_a_terminal_prints_a_one_line_hint() {
 fn negative_zero_is_never_printed() {
     let dir = scratch("negative_zero");
     // a pure scaling: every off-diagonal entry is an exact zero, some computed as -0.0
-    let text: String = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0), (5.0, 3.0)]
-        .iter()
-        .map(|(x, y)| format!("{x} {y} {} {}\n", -2.0 * x, -2.0 * y))
-        .collect();
+    let text: String = [
+        (0.0, 0.0),
+        (10.0, 0.0),
+        (10.0, 10.0),
+        (0.0, 10.0),
+        (5.0, 3.0),
+    ]
+    .iter()
+    .map(|(x, y)| format!("{x} {y} {} {}\n", -2.0 * x, -2.0 * y))
+    .collect();
     let f = write(&dir, "flip.txt", &text);
     for args in [
         vec!["solve", "--method", "exact", "--format", "text"],
@@ -234,12 +236,19 @@ fn negative_zero_is_never_printed() {
         vec!["solve", "--format", "csv"],
     ] {
         let mut args = args;
-        let four = write(&dir, "four.txt", &text.lines().take(4).collect::<Vec<_>>().join("\n"));
+        let four = write(
+            &dir,
+            "four.txt",
+            &text.lines().take(4).collect::<Vec<_>>().join("\n"),
+        );
         args.push(if args.contains(&"exact") { &four } else { &f });
         let o = homog(&args);
         assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
         let out = stdout(&o);
-        assert!(!out.contains("-0.0") && !out.contains("-0,") && !out.contains("-0\n"), "{args:?}: {out}");
+        assert!(
+            !out.contains("-0.0") && !out.contains("-0,") && !out.contains("-0\n"),
+            "{args:?}: {out}"
+        );
     }
     let h = write(&dir, "h.txt", "-1 0 0\n0 -1 0\n0 0 1\n");
     let p = write(&dir, "p.txt", "0 0\n");
@@ -307,9 +316,11 @@ fn the_readme_shell_session_runs_as_written() {
         let e = e.unwrap();
         std::fs::copy(e.path(), dir.join(e.file_name())).unwrap();
     }
-    image::RgbImage::from_fn(64, 48, |x, y| image::Rgb([(x * 4) as u8, (y * 5) as u8, 90]))
-        .save(dir.join("frame.png"))
-        .unwrap();
+    image::RgbImage::from_fn(64, 48, |x, y| {
+        image::Rgb([(x * 4) as u8, (y * 5) as u8, 90])
+    })
+    .save(dir.join("frame.png"))
+    .unwrap();
     let bin_dir = Path::new(BIN).parent().unwrap();
     let path = format!(
         "{}:{}",

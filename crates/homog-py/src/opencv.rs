@@ -115,11 +115,7 @@ fn plan_of(method: &Bound<'_, PyAny>) -> PyResult<Plan> {
 
 /// `cv_value` or `homog_value` (the same option under its OpenCV and its homog name), refusing
 /// both; `default` when neither is given.
-fn one_of<T>(
-    cv: (&str, Option<T>),
-    homog: (&str, Option<T>),
-    default: T,
-) -> PyResult<T> {
+fn one_of<T>(cv: (&str, Option<T>), homog: (&str, Option<T>), default: T) -> PyResult<T> {
     match (cv.1, homog.1) {
         (Some(_), Some(_)) => Err(PyTypeError::new_err(format!(
             "find_homography() got both {} and {} (the same option under its OpenCV and its \

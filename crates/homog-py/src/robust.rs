@@ -343,7 +343,9 @@ pub fn estimate_homography_batch(
         .map(|(i, r)| {
             let failed = match r {
                 Ok(Ok(report)) => {
-                    return Ok(Bound::new(py, RobustResult::from(report))?.into_any().unbind())
+                    return Ok(Bound::new(py, RobustResult::from(report))?
+                        .into_any()
+                        .unbind())
                 }
                 Ok(Err(e)) => in_pair(py, &to_py_err(e), i),
                 Err(converting) => converting,
