@@ -112,7 +112,12 @@ def test_cli_solve_matches_python(tmp_path: Path) -> None:
     p = make_problem(n=80, outliers=0.3, seed=21)
     path = tmp_path / "pts.txt"
     np.savetxt(path, np.c_[p.src, p.dst])  # %.18e: the floats round-trip exactly
-    for args, kw in [([], {}), (["--method", "magsac", "--threshold", "2", "--seed", "5"], {"method": "magsac", "threshold": 2.0, "seed": 5})]:
+    cases: list[tuple[list[str], dict[str, object]]] = [
+        ([], {}),
+        (["--method", "magsac", "--threshold", "2", "--seed", "5"], {"method": "magsac", "threshold": 2.0, "seed": 5}),
+        (["--method", "lmeds", "--seed", "3"], {"method": "lmeds", "seed": 3}),
+    ]
+    for args, kw in cases:
         run = subprocess.run([str(cli), "solve", str(path), *args], capture_output=True, text=True, timeout=60)
         assert run.returncode == 0, run.stderr
         out = json.loads(run.stdout)
