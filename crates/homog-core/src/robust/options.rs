@@ -98,7 +98,8 @@ pub struct RobustOptions<'a> {
     /// The robust method. Default: [`RobustMethod::LoRansac`].
     pub method: RobustMethod,
     /// Inlier threshold on the forward transfer error `‖π(H·x_src) − x_dst‖`, pixels of the
-    /// destination image. Default: `3.0`.
+    /// destination image (validated, but not used, by [`RobustMethod::Lmeds`], which derives
+    /// its own from the median residual). Default: `3.0`.
     pub threshold: f64,
     /// Confidence that an all-inlier sample was drawn before stopping, in (0, 1).
     /// Default: `0.999`.
