@@ -39,7 +39,10 @@ def test_python_block_runs_as_written(line: int, code: str, tmp_path: Path, monk
     try:
         exec(compiled, namespace)
     except ModuleNotFoundError as err:
-        extra = {"dask": "dask", "cv2": "test", "distributed": "test"}.get((err.name or "").split(".")[0])
+        top = (err.name or "").split(".")[0]
+        if top == "cv2":  # the OpenCV comparison block: skipped, visibly, only without OpenCV
+            pytest.skip(f"{filename}: cv2 cannot be imported ({err}); pip install '.[test]' installs opencv-python-headless")
+        extra = {"dask": "dask", "distributed": "test"}.get(top)
         hint = f' (pip install ".[{extra}]")' if extra else ""
         pytest.fail(f"{filename}: the block needs {err.name}{hint}", pytrace=False)
     except Exception:  # noqa: BLE001 - report any failure of the block with its README lines
