@@ -36,6 +36,8 @@
 mod error;
 mod estimate;
 mod homography;
+#[cfg(feature = "image")]
+pub mod image_io;
 mod normalize;
 pub mod pitch;
 mod refine;

@@ -107,7 +107,7 @@ impl Problem {
 }
 
 /// Two independent standard normal deviates (Box–Muller).
-fn gauss_pair(uni: &mut impl FnMut(f64, f64) -> f64) -> (f64, f64) {
+pub(crate) fn gauss_pair(uni: &mut impl FnMut(f64, f64) -> f64) -> (f64, f64) {
     let (a, b) = (uni(f64::MIN_POSITIVE, 1.0), uni(0.0, 1.0));
     let r = (-2.0 * a.ln()).sqrt();
     let t = std::f64::consts::TAU * b;
