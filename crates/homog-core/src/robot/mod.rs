@@ -36,9 +36,11 @@
 //!   `pᵀ·C_img·p = 0`. Conics are returned with `‖C‖_F = 1` and a positive definite upper-left
 //!   2×2 block (so `pᵀCp < 0` inside the ellipse).
 
+pub mod camera;
 pub mod circle_pose;
 pub mod ellipse;
 
+pub use camera::{calibrate_camera, CalibrationDiagnostics, CalibrationOptions, RobotCalibration};
 pub use circle_pose::{circle_pose, CircleCandidate, CirclePose};
 pub use ellipse::{fit_ellipse, Ellipse};
 
