@@ -39,6 +39,7 @@
 pub mod camera;
 pub mod circle_pose;
 pub mod ellipse;
+pub mod legacy;
 
 pub use camera::{calibrate_camera, CalibrationDiagnostics, CalibrationOptions, RobotCalibration};
 pub use circle_pose::{circle_pose, CircleCandidate, CirclePose};
