@@ -39,11 +39,13 @@
 pub mod camera;
 pub mod circle_pose;
 pub mod ellipse;
+pub mod floor_map;
 pub mod legacy;
 
 pub use camera::{calibrate_camera, CalibrationDiagnostics, CalibrationOptions, RobotCalibration};
 pub use circle_pose::{circle_pose, CircleCandidate, CirclePose};
 pub use ellipse::{fit_ellipse, Ellipse};
+pub use floor_map::{MapDecomposition, VirtualMap};
 
 use nalgebra::{Matrix3, Vector3};
 
