@@ -41,11 +41,13 @@ pub mod circle_pose;
 pub mod ellipse;
 pub mod floor_map;
 pub mod legacy;
+pub mod locate;
 
 pub use camera::{calibrate_camera, CalibrationDiagnostics, CalibrationOptions, RobotCalibration};
 pub use circle_pose::{circle_pose, CircleCandidate, CirclePose};
 pub use ellipse::{fit_ellipse, Ellipse};
 pub use floor_map::{MapDecomposition, VirtualMap};
+pub use locate::Located;
 
 use nalgebra::{Matrix3, Vector3};
 
