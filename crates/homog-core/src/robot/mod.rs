@@ -38,10 +38,16 @@
 
 pub mod camera;
 pub mod circle_pose;
+#[cfg(feature = "image")]
+pub mod detect;
 pub mod ellipse;
 pub mod floor_map;
 pub mod legacy;
 pub mod locate;
+#[cfg(feature = "image")]
+pub mod overlay;
+#[cfg(all(feature = "synth", feature = "image"))]
+pub mod render;
 
 pub use camera::{calibrate_camera, CalibrationDiagnostics, CalibrationOptions, RobotCalibration};
 pub use circle_pose::{circle_pose, CircleCandidate, CirclePose};

@@ -70,7 +70,7 @@ pub struct RenderedScene {
 
 /// Grey albedos and tints of the scene's surfaces.
 const PLATE_ALBEDO: f64 = 0.9;
-const BODY_ALBEDO: f64 = 0.32;
+const BODY_ALBEDO: f64 = 0.2;
 const FLOOR_ALBEDO: [f64; 2] = [0.14, 0.24];
 const BEYOND_HORIZON: f64 = 0.18;
 const PLATE_TINT: [f64; 3] = [1.0, 1.0, 1.0];
