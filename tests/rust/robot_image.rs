@@ -168,3 +168,59 @@ fn calibration_from_rendered_images_over_the_twelve_cases() {
     assert!(worst.1 < 0.25, "tilt error {}°", worst.1);
     assert!(worst.2 < 0.25, "pan error {}°", worst.2);
 }
+
+fn not_detected(sc: &RobotScene) -> String {
+    let img = DynamicImage::ImageRgb8(sc.render().unwrap().image);
+    match detect_robot(&img, &DetectOptions::default()) {
+        Err(Error::NotDetected { reason }) => reason,
+        other => panic!("expected NotDetected, got {other:?}"),
+    }
+}
+
+#[test]
+fn detection_refuses_an_empty_floor() {
+    let mut sc = scene(900.0, 30.0, 3);
+    sc.robots_mm.clear();
+    let reason = not_detected(&sc);
+    assert!(!reason.is_empty());
+}
+
+#[test]
+fn detection_refuses_two_blobs_of_equal_size() {
+    let mut sc = scene(900.0, 30.0, 4);
+    sc.robots_mm = vec![[0.0, -300.0], [0.0, 300.0]];
+    let reason = not_detected(&sc);
+    assert!(reason.contains("near-equal size"), "{reason}");
+    // With one of them much smaller (a distant second object) the larger one is accepted.
+    sc.robots_mm = vec![[0.0, 0.0]];
+    assert!(detect_robot(&DynamicImage::ImageRgb8(sc.render().unwrap().image), &DetectOptions::default()).is_ok());
+}
+
+#[test]
+fn detection_refuses_a_robot_cut_by_the_border() {
+    let mut sc = scene(900.0, 30.0, 5);
+    // Move the principal point so the robot's image straddles the left border.
+    sc.intrinsics = Intrinsics::new(380.0, 10.0, 240.0).unwrap();
+    let reason = not_detected(&sc);
+    assert!(reason.contains("border"), "{reason}");
+}
+
+#[test]
+fn varying_lighting_does_not_break_the_threshold() {
+    let mut levels = Vec::new();
+    for (i, (exposure, gradient)) in [(0.5, [0.5, -0.45]), (1.0, [0.35, 0.2]), (0.75, [-0.5, 0.45])].into_iter().enumerate() {
+        let mut sc = scene(900.0, 33.0, 20 + i as u64);
+        sc.exposure = exposure;
+        sc.light_gradient = gradient;
+        let (d, truth) = detect(&sc);
+        let dc = (d.ellipse.center - truth.center).norm();
+        let da = (d.ellipse.axes[0] - truth.axes[0]).abs().max((d.ellipse.axes[1] - truth.axes[1]).abs());
+        assert!(dc < 0.05 && da < 0.05, "exposure {exposure}: centre {dc} px, axes {da} px");
+        levels.push(d.blob_threshold);
+    }
+    // No fixed threshold serves both the first and the last image: the first one's plate at
+    // its darkest corner (0.9 × 0.5 × 0.525 of full scale ≈ 60) is darker than the last one's
+    // bright floor squares at its brightest (0.24 × 0.75 × 1.475 ≈ 68). The automatic levels
+    // follow the lighting.
+    assert!(levels[2] > levels[0] + 20, "{levels:?}");
+}

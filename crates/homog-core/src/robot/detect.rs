@@ -141,55 +141,9 @@ pub fn detect_robot(image: &DynamicImage, options: &DetectOptions) -> Result<Rob
     let grey = Grey::from_image(image);
     let grey8 = grey.to_u8();
 
-    // 2–3: robot versus floor, cleaned.
-    let blob_threshold = otsu_level(&grey8);
-    let mut mask = binarize(&grey8, blob_threshold);
-    if options.morphology_radius_px > 0 {
-        mask = close(
-            &open(&mask, Norm::LInf, options.morphology_radius_px),
-            Norm::LInf,
-            options.morphology_radius_px,
-        );
-    }
-
-    // 4: the robot's blob.
-    let labels = connected_components(&mask, Connectivity::Eight, Luma([0u8]));
-    let blobs = blob_stats(&labels);
-    let mut order: Vec<usize> = (0..blobs.len())
-        .filter(|&i| blobs[i].area >= options.min_area_px)
-        .collect();
-    order.sort_by(|&a, &b| blobs[b].area.cmp(&blobs[a].area));
-    let Some(&best) = order.first() else {
-        return Err(Error::NotDetected {
-            reason: format!(
-                "no bright blob of at least {} px above the automatic threshold {blob_threshold} \
-                 (an empty floor?)",
-                options.min_area_px
-            ),
-        });
-    };
-    let robot = &blobs[best];
-    if let Some(&second) = order.get(1) {
-        let ratio = blobs[second].area as f64 / robot.area as f64;
-        if ratio >= options.max_second_blob_ratio {
-            return Err(Error::NotDetected {
-                reason: format!(
-                    "two blobs of near-equal size ({} px and {} px, ratio {ratio:.2} ≥ {}): \
-                     which one is the robot cannot be told",
-                    robot.area, blobs[second].area, options.max_second_blob_ratio
-                ),
-            });
-        }
-    }
-    if robot.min_x == 0 || robot.min_y == 0 || robot.max_x + 1 >= w || robot.max_y + 1 >= h {
-        return Err(Error::NotDetected {
-            reason: format!(
-                "the robot's blob ({} px, x {}…{}, y {}…{}) touches the image border: the robot \
-                 is cut and its rim incomplete",
-                robot.area, robot.min_x, robot.max_x, robot.min_y, robot.max_y
-            ),
-        });
-    }
+    // 2–4: robot versus floor, cleaned; the robot's blob.
+    let (blob_threshold, labels, robot) = find_blob(&grey8, options)?;
+    let robot = &robot;
     let robot_label = robot.label;
 
     // 5: the top plate inside the blob.
@@ -262,10 +216,11 @@ pub fn detect_robot(image: &DynamicImage, options: &DetectOptions) -> Result<Rob
             points.push(centre + dir * r_edge);
         }
     }
-    if points.len() < 20 {
+    if points.len() < 20 || 2 * points.len() < num_rays {
         return Err(Error::NotDetected {
             reason: format!(
-                "only {} of {num_rays} rays found a sharp rim edge (at least 20 needed)",
+                "only {} of {num_rays} rays found a sharp rim edge (at least half and 20 needed): \
+                 no complete bright rim",
                 points.len()
             ),
         });
@@ -311,6 +266,88 @@ pub fn detect_robot(image: &DynamicImage, options: &DetectOptions) -> Result<Rob
         plate_area_px,
         image_size: (w, h),
     })
+}
+
+/// Steps 2–4: the first level is Otsu's over the whole image. When that level splits the floor
+/// rather than separating the robot (the largest blob touches the border, or three or more
+/// blobs of similar size: a bright floor texture under strong light), the level is raised
+/// once to Otsu's level over the pixels above it, which separates the brightest class — the
+/// robot's plate — from the bright floor.
+fn find_blob(
+    grey8: &GrayImage,
+    options: &DetectOptions,
+) -> Result<(u8, image::ImageBuffer<Luma<u32>, Vec<u32>>, Blob)> {
+    let (w, h) = grey8.dimensions();
+    let mut hist = [0u64; 256];
+    for g in grey8.pixels() {
+        hist[usize::from(g.0[0])] += 1;
+    }
+    let mut level = otsu_level(grey8);
+    let mut tried = Vec::new();
+    loop {
+        tried.push(level);
+        let mut mask = binarize(grey8, level);
+        if options.morphology_radius_px > 0 {
+            mask = close(
+                &open(&mask, Norm::LInf, options.morphology_radius_px),
+                Norm::LInf,
+                options.morphology_radius_px,
+            );
+        }
+        let labels = connected_components(&mask, Connectivity::Eight, Luma([0u8]));
+        let mut blobs = blob_stats(&labels);
+        blobs.retain(|b| b.area >= options.min_area_px);
+        blobs.sort_by(|a, b| b.area.cmp(&a.area));
+        let levels = tried
+            .iter()
+            .map(u8::to_string)
+            .collect::<Vec<_>>()
+            .join(", then ");
+        let Some(robot) = blobs.first() else {
+            return Err(Error::NotDetected {
+                reason: format!(
+                    "no bright blob of at least {} px above the automatic threshold {levels} \
+                     (an empty floor?)",
+                    options.min_area_px
+                ),
+            });
+        };
+        let similar = blobs
+            .iter()
+            .filter(|b| b.area as f64 >= options.max_second_blob_ratio * robot.area as f64)
+            .count();
+        let touches =
+            robot.min_x == 0 || robot.min_y == 0 || robot.max_x + 1 >= w || robot.max_y + 1 >= h;
+        let mut upper = [0u64; 256];
+        upper[usize::from(level) + 1..].copy_from_slice(&hist[usize::from(level) + 1..]);
+        let next = otsu_histogram(&upper);
+        if (touches || similar >= 3) && tried.len() < 2 && next > level {
+            level = next;
+            continue;
+        }
+        if similar >= 2 {
+            return Err(Error::NotDetected {
+                reason: format!(
+                    "two blobs of near-equal size ({} px and {} px, ratio ≥ {}) above the \
+                     automatic threshold {levels}: which one is the robot cannot be told",
+                    robot.area,
+                    blobs[1].area,
+                    options.max_second_blob_ratio
+                ),
+            });
+        }
+        if touches {
+            return Err(Error::NotDetected {
+                reason: format!(
+                    "the robot's blob ({} px, x {}…{}, y {}…{}) touches the image border: the \
+                     robot is cut and its rim incomplete",
+                    robot.area, robot.min_x, robot.max_x, robot.min_y, robot.max_y
+                ),
+            });
+        }
+        let blob = Blob { ..*robot };
+        return Ok((level, labels, blob));
+    }
 }
 
 fn check_options(o: &DetectOptions) -> Result<()> {
@@ -460,6 +497,7 @@ fn binarize(grey8: &GrayImage, t: u8) -> GrayImage {
 }
 
 /// Area and bounding box of one connected component.
+#[derive(Clone, Copy)]
 struct Blob {
     label: u32,
     area: usize,

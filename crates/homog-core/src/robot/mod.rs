@@ -42,6 +42,8 @@ pub mod circle_pose;
 pub mod detect;
 pub mod ellipse;
 pub mod floor_map;
+#[cfg(feature = "image")]
+pub mod from_images;
 pub mod legacy;
 pub mod locate;
 #[cfg(feature = "image")]
