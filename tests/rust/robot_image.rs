@@ -18,8 +18,14 @@ fn intrinsics() -> Intrinsics {
 /// A camera looking along +X (pan_axis 90°) from `(−s, 0, h)` at `tilt_deg`, robot at the origin.
 fn scene(s_mm: f64, tilt_deg: f64, seed: u64) -> RobotScene {
     let pan_axis = if tilt_deg >= 0.0 { 90f64 } else { -90f64 }.to_radians();
-    let pose = CameraPose::from_angles(2000.0, tilt_deg.abs().to_radians(), pan_axis, 0.0, [-s_mm, 0.0])
-        .unwrap();
+    let pose = CameraPose::from_angles(
+        2000.0,
+        tilt_deg.abs().to_radians(),
+        pan_axis,
+        0.0,
+        [-s_mm, 0.0],
+    )
+    .unwrap();
     let mut sc = RobotScene::new(intrinsics(), pose, RADIUS_MM, ROBOT_HEIGHT_MM, [0.0, 0.0]);
     sc.seed = seed;
     sc
@@ -35,13 +41,22 @@ fn detect(sc: &RobotScene) -> (homog_core::robot::detect::RobotDetection, Ellips
 
 #[test]
 fn detection_recovers_the_true_rim_ellipse() {
-    for (i, (s, tilt)) in [(1000.0, 52.0), (900.0, 17.0), (-250.0, -14.0), (0.0, 0.0), (300.0, -5.0), (1400.0, 33.0)]
-        .into_iter()
-        .enumerate()
+    for (i, (s, tilt)) in [
+        (1000.0, 52.0),
+        (900.0, 17.0),
+        (-250.0, -14.0),
+        (0.0, 0.0),
+        (300.0, -5.0),
+        (1400.0, 33.0),
+    ]
+    .into_iter()
+    .enumerate()
     {
         let (d, truth) = detect(&scene(s, tilt, i as u64));
         let dc = (d.ellipse.center - truth.center).norm();
-        let da = (d.ellipse.axes[0] - truth.axes[0]).abs().max((d.ellipse.axes[1] - truth.axes[1]).abs());
+        let da = (d.ellipse.axes[0] - truth.axes[0])
+            .abs()
+            .max((d.ellipse.axes[1] - truth.axes[1]).abs());
         eprintln!("s {s} tilt {tilt}: centre {dc:.4} px, axes {da:.4} px, {} points, residual {:.3}, thresholds {} {}, truth axes {:?}", d.num_points(), d.ellipse.residual, d.blob_threshold, d.plate_threshold, truth.axes);
         assert!(dc < 0.05, "centre off by {dc} px");
         assert!(da < 0.05, "axes off by {da} px");
@@ -97,7 +112,8 @@ fn end_to_end(c: &Config) -> (f64, f64, f64) {
     let mut opts = CalibrationOptions::new(RADIUS_MM);
     opts.robot_height_mm = ROBOT_HEIGHT_MM;
     opts.displacement_mm = Some(W_MM);
-    let cal = calibrate_camera(&conics, &k, &opts).unwrap_or_else(|e| panic!("case {}: {e}", c.case));
+    let cal =
+        calibrate_camera(&conics, &k, &opts).unwrap_or_else(|e| panic!("case {}: {e}", c.case));
     let dh = (cal.height_above_floor_mm() - (H_MM + ROBOT_HEIGHT_MM)) / (H_MM + ROBOT_HEIGHT_MM);
     let dt = (cal.pose.tilt_rad - pose.tilt_rad).to_degrees();
     let mut dp = (cal.pose.pan_rad - pose.pan_rad).to_degrees();
@@ -160,10 +176,25 @@ fn calibration_from_rendered_images_over_the_twelve_cases() {
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
     for c in &configs {
         let (dh, dt, dp) = end_to_end(c);
-        eprintln!("case {:2}: height {:+.3} %, tilt {:+.4}°, pan {:+.4}°", c.case, 100.0 * dh, dt, dp);
-        worst = (worst.0.max(dh.abs()), worst.1.max(dt.abs()), worst.2.max(dp.abs()));
+        eprintln!(
+            "case {:2}: height {:+.3} %, tilt {:+.4}°, pan {:+.4}°",
+            c.case,
+            100.0 * dh,
+            dt,
+            dp
+        );
+        worst = (
+            worst.0.max(dh.abs()),
+            worst.1.max(dt.abs()),
+            worst.2.max(dp.abs()),
+        );
     }
-    eprintln!("worst: height {:.3} %, tilt {:.4}°, pan {:.4}°", 100.0 * worst.0, worst.1, worst.2);
+    eprintln!(
+        "worst: height {:.3} %, tilt {:.4}°, pan {:.4}°",
+        100.0 * worst.0,
+        worst.1,
+        worst.2
+    );
     assert!(worst.0 < 0.005, "height error {} %", 100.0 * worst.0);
     assert!(worst.1 < 0.25, "tilt error {}°", worst.1);
     assert!(worst.2 < 0.25, "pan error {}°", worst.2);
@@ -193,7 +224,11 @@ fn detection_refuses_two_blobs_of_equal_size() {
     assert!(reason.contains("near-equal size"), "{reason}");
     // With one of them much smaller (a distant second object) the larger one is accepted.
     sc.robots_mm = vec![[0.0, 0.0]];
-    assert!(detect_robot(&DynamicImage::ImageRgb8(sc.render().unwrap().image), &DetectOptions::default()).is_ok());
+    assert!(detect_robot(
+        &DynamicImage::ImageRgb8(sc.render().unwrap().image),
+        &DetectOptions::default()
+    )
+    .is_ok());
 }
 
 #[test]
@@ -208,14 +243,26 @@ fn detection_refuses_a_robot_cut_by_the_border() {
 #[test]
 fn varying_lighting_does_not_break_the_threshold() {
     let mut levels = Vec::new();
-    for (i, (exposure, gradient)) in [(0.5, [0.5, -0.45]), (1.0, [0.35, 0.2]), (0.75, [-0.5, 0.45])].into_iter().enumerate() {
+    for (i, (exposure, gradient)) in [
+        (0.5, [0.5, -0.45]),
+        (1.0, [0.35, 0.2]),
+        (0.75, [-0.5, 0.45]),
+    ]
+    .into_iter()
+    .enumerate()
+    {
         let mut sc = scene(900.0, 33.0, 20 + i as u64);
         sc.exposure = exposure;
         sc.light_gradient = gradient;
         let (d, truth) = detect(&sc);
         let dc = (d.ellipse.center - truth.center).norm();
-        let da = (d.ellipse.axes[0] - truth.axes[0]).abs().max((d.ellipse.axes[1] - truth.axes[1]).abs());
-        assert!(dc < 0.05 && da < 0.05, "exposure {exposure}: centre {dc} px, axes {da} px");
+        let da = (d.ellipse.axes[0] - truth.axes[0])
+            .abs()
+            .max((d.ellipse.axes[1] - truth.axes[1]).abs());
+        assert!(
+            dc < 0.05 && da < 0.05,
+            "exposure {exposure}: centre {dc} px, axes {da} px"
+        );
         levels.push(d.blob_threshold);
     }
     // No fixed threshold serves both the first and the last image: the first one's plate at

@@ -273,10 +273,7 @@ pub fn detect_robot(image: &DynamicImage, options: &DetectOptions) -> Result<Rob
 /// blobs of similar size: a bright floor texture under strong light), the level is raised
 /// once to Otsu's level over the pixels above it, which separates the brightest class — the
 /// robot's plate — from the bright floor.
-fn find_blob(
-    grey8: &GrayImage,
-    options: &DetectOptions,
-) -> Result<(u8, image::ImageBuffer<Luma<u32>, Vec<u32>>, Blob)> {
+fn find_blob(grey8: &GrayImage, options: &DetectOptions) -> Result<(u8, Labels, Blob)> {
     let (w, h) = grey8.dimensions();
     let mut hist = [0u64; 256];
     for g in grey8.pixels() {
@@ -297,7 +294,7 @@ fn find_blob(
         let labels = connected_components(&mask, Connectivity::Eight, Luma([0u8]));
         let mut blobs = blob_stats(&labels);
         blobs.retain(|b| b.area >= options.min_area_px);
-        blobs.sort_by(|a, b| b.area.cmp(&a.area));
+        blobs.sort_by_key(|b| std::cmp::Reverse(b.area));
         let levels = tried
             .iter()
             .map(u8::to_string)
@@ -330,9 +327,7 @@ fn find_blob(
                 reason: format!(
                     "two blobs of near-equal size ({} px and {} px, ratio ≥ {}) above the \
                      automatic threshold {levels}: which one is the robot cannot be told",
-                    robot.area,
-                    blobs[1].area,
-                    options.max_second_blob_ratio
+                    robot.area, blobs[1].area, options.max_second_blob_ratio
                 ),
             });
         }
@@ -496,6 +491,9 @@ fn binarize(grey8: &GrayImage, t: u8) -> GrayImage {
     })
 }
 
+/// Connected-component labels (0 = background).
+type Labels = image::ImageBuffer<Luma<u32>, Vec<u32>>;
+
 /// Area and bounding box of one connected component.
 #[derive(Clone, Copy)]
 struct Blob {
@@ -507,7 +505,7 @@ struct Blob {
     max_y: u32,
 }
 
-fn blob_stats(labels: &image::ImageBuffer<Luma<u32>, Vec<u32>>) -> Vec<Blob> {
+fn blob_stats(labels: &Labels) -> Vec<Blob> {
     let mut blobs: Vec<Blob> = Vec::new();
     for (x, y, l) in labels.enumerate_pixels() {
         let l = l.0[0];
@@ -546,7 +544,9 @@ struct Grey {
 impl Grey {
     fn from_image(image: &DynamicImage) -> Grey {
         let data: Vec<f32> = match image {
-            DynamicImage::ImageLuma8(b) => b.as_raw().iter().map(|&v| f32::from(v) / 255.0).collect(),
+            DynamicImage::ImageLuma8(b) => {
+                b.as_raw().iter().map(|&v| f32::from(v) / 255.0).collect()
+            }
             DynamicImage::ImageLuma16(b) => {
                 b.as_raw().iter().map(|&v| f32::from(v) / 65535.0).collect()
             }

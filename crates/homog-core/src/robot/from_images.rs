@@ -73,28 +73,27 @@ pub fn calibrate_from_images(
         });
     }
     let is_centre = principal_point.is_none();
-    let pp = match principal_point {
-        Some(pp) => pp,
-        None => {
-            let (w, h) = (images[0].width(), images[0].height());
-            if let Some((i, img)) = images
-                .iter()
-                .enumerate()
-                .find(|(_, im)| (im.width(), im.height()) != (w, h))
-            {
-                return Err(Error::InvalidInput {
-                    what: "images",
-                    reason: format!(
-                        "image {} is {}×{} but image 1 is {w}×{h}: give the principal point, the \
-                         image centre is not defined for images of different sizes",
-                        i + 1,
-                        img.width(),
-                        img.height()
-                    ),
-                });
-            }
-            image_centre(w, h)
+    let pp = if let Some(pp) = principal_point {
+        pp
+    } else {
+        let (w, h) = (images[0].width(), images[0].height());
+        if let Some((i, img)) = images
+            .iter()
+            .enumerate()
+            .find(|(_, im)| (im.width(), im.height()) != (w, h))
+        {
+            return Err(Error::InvalidInput {
+                what: "images",
+                reason: format!(
+                    "image {} is {}×{} but image 1 is {w}×{h}: give the principal point, the \
+                     image centre is not defined for images of different sizes",
+                    i + 1,
+                    img.width(),
+                    img.height()
+                ),
+            });
         }
+        image_centre(w, h)
     };
     let k = Intrinsics::new(focal_px, pp[0], pp[1])?;
     let detections = detect_all(images, detect)?;

@@ -36,7 +36,12 @@ pub fn draw_detection(image: &DynamicImage, detection: &RobotDetection) -> RgbIm
         }
     }
     let c = detection.ellipse.center;
-    draw_cross_mut(&mut out, CENTRE_COLOUR, c.x.round() as i32, c.y.round() as i32);
+    draw_cross_mut(
+        &mut out,
+        CENTRE_COLOUR,
+        c.x.round() as i32,
+        c.y.round() as i32,
+    );
     out
 }
 

@@ -204,7 +204,10 @@ impl RobotScene {
             return bad("size", "more than 100 megapixels".into());
         }
         if !(self.radius_mm > 0.0 && self.radius_mm.is_finite()) {
-            return bad("radius_mm", format!("must be positive, got {}", self.radius_mm));
+            return bad(
+                "radius_mm",
+                format!("must be positive, got {}", self.radius_mm),
+            );
         }
         if !(self.robot_height_mm >= 0.0 && self.robot_height_mm.is_finite()) {
             return bad(
@@ -213,13 +216,22 @@ impl RobotScene {
             );
         }
         if !(self.checker_mm > 0.0 && self.checker_mm.is_finite()) {
-            return bad("checker_mm", format!("must be positive, got {}", self.checker_mm));
+            return bad(
+                "checker_mm",
+                format!("must be positive, got {}", self.checker_mm),
+            );
         }
         if !(self.exposure > 0.0 && self.exposure.is_finite()) {
-            return bad("exposure", format!("must be positive, got {}", self.exposure));
+            return bad(
+                "exposure",
+                format!("must be positive, got {}", self.exposure),
+            );
         }
         if !(self.noise_sigma >= 0.0 && self.noise_sigma.is_finite()) {
-            return bad("noise_sigma", format!("must be ≥ 0, got {}", self.noise_sigma));
+            return bad(
+                "noise_sigma",
+                format!("must be ≥ 0, got {}", self.noise_sigma),
+            );
         }
         if !self.light_gradient.iter().all(|g| g.is_finite()) {
             return bad("light_gradient", "must be finite".into());
