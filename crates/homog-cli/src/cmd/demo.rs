@@ -23,7 +23,7 @@ const BOSTONLIB_MODEL: &str = include_str!("../../../../tests/data/homogr/Boston
 type Section = fn(&mut dyn Write) -> Result<()>;
 
 /// Said after a timing: debug builds are several times slower than release builds.
-const BUILD: &str = if cfg!(debug_assertions) {
+pub(crate) const BUILD: &str = if cfg!(debug_assertions) {
     " (debug build)"
 } else {
     ""
