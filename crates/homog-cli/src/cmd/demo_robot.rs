@@ -44,9 +44,7 @@ pub fn section(w: &mut dyn Write) -> Result<()> {
         .map(|(i, p)| {
             let mut scene = RobotScene::new(k, truth, RADIUS_MM, ROBOT_HEIGHT_MM, *p);
             scene.seed = 100 + i as u64;
-            scene
-                .render()
-                .map(|r| DynamicImage::ImageRgb8(r.image))
+            scene.render().map(|r| DynamicImage::ImageRgb8(r.image))
         })
         .collect::<homog_core::Result<_>>()?;
     let rendered = t0.elapsed();

@@ -10,10 +10,10 @@ use crate::cmd::Status;
 use crate::config::WarpConfig;
 use crate::input::read_homography;
 
-/// Largest image (input or output) accepted, in pixels.
-pub use homog_core::image_io::MAX_PIXELS;
 /// Largest decoded image accepted, in bytes.
 pub use homog_core::image_io::MAX_BYTES;
+/// Largest image (input or output) accepted, in pixels.
+pub use homog_core::image_io::MAX_PIXELS;
 
 /// Run `homog warp`.
 pub fn run(cfg: &WarpConfig) -> Result<Status> {
