@@ -1,15 +1,384 @@
 //! `homog robot calibrate|locate|map`: fixed-camera calibration from a cylindrical robot.
+//!
+//! Converts the inputs, calls `homog_core::robot` and formats JSON; no numerics here.
+
+use std::io::Write;
+use std::path::PathBuf;
 
 use anyhow::{bail, Result};
-use clap::Args;
+use clap::{Args, Subcommand};
+use homog_core::robot::{
+    calibrate_camera, CalibrationOptions, CameraPose, Ellipse, Intrinsics, Located,
+    RobotCalibration, VirtualMap,
+};
+use homog_core::Point2;
+use serde::Serialize;
 
 use crate::cmd::Status;
+use crate::input::InputPath;
+use crate::output;
+use crate::robot_input::{
+    parse_ellipse_spec, parse_pair, read_calibration, read_ellipses, read_floor,
+};
+
+const ELLIPSES_HELP: &str = "\
+Ellipse file (one robot position per ellipse, in order; pixels, u right, v down):
+  JSON: {\"ellipses\": [{\"center\": [u, v], \"axes\": [a, b], \"angle_deg\": θ}, …]}
+        (semi-axes; θ = angle of the first axis from +u toward +v) or entries
+        {\"conic\": [[c11, c12, c13], [c21, c22, c23], [c31, c32, c33]]} (pᵀCp = 0, p = (u, v, 1))
+  text: one ellipse a line, \"u v a b angle_deg\" (whitespace or commas, # comments)
+
+Angles of the result (degrees): tilt from the downward vertical (0 = looking straight down),
+pan = heading of the image x-axis, pan_axis = azimuth of the optical axis, roll about the
+optical axis (0 = image rows horizontal). World frame: origin at the rim centre of position 1,
++X toward position 2, Z up; height_mm is above the floor (rim plane + --robot-height).
+
+Exit codes: 0 calibrated; 1 valid input but no calibration (inconsistent, ambiguous, scale
+mismatch, degenerate, not detected); 2 bad input.";
+
+const MAP_HELP: &str = "\
+Floor file: rows \"X_mm Y_mm u v\" (a robot floor position and its image position), at least 4,
+4 of them non-collinear; or JSON {\"floor_mm\": [[X, Y], …], \"image_px\": [[u, v], …]}.
+Floor coordinates must be right-handed (Z = X × Y up) for the decomposition.";
 
 /// `homog robot`.
 #[derive(Debug, Clone, Args)]
-pub struct RobotArgs {}
+pub struct RobotArgs {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: RobotCommand,
+}
+
+/// The `homog robot` subcommands.
+#[derive(Debug, Clone, Subcommand)]
+pub enum RobotCommand {
+    /// Calibrate the camera from the robot's top-rim ellipses at ≥ 2 positions.
+    #[command(after_help = ELLIPSES_HELP)]
+    Calibrate(CalibrateArgs),
+    /// Locate the robot on the floor from its rim ellipse on a calibrated camera.
+    #[command(after_help = ELLIPSES_HELP)]
+    Locate(LocateArgs),
+    /// The floor↔image homography (virtual map) from ≥ 4 robot positions.
+    #[command(after_help = MAP_HELP)]
+    Map(MapArgs),
+}
+
+/// `homog robot calibrate`.
+#[derive(Debug, Clone, Args)]
+pub struct CalibrateArgs {
+    /// Images of the robot, one per position (IMG1 IMG2 [IMG…]).
+    #[arg(value_name = "IMG", conflicts_with = "ellipses")]
+    pub images: Vec<PathBuf>,
+    /// Ellipse file instead of images (format below).
+    #[arg(long, value_name = "FILE")]
+    pub ellipses: Option<PathBuf>,
+    /// Radius of the robot's top rim (mm).
+    #[arg(long = "radius", visible_alias = "radius-mm", value_name = "MM")]
+    pub radius_mm: f64,
+    /// Height of the top rim above the floor (mm).
+    #[arg(
+        long = "robot-height",
+        visible_alias = "robot-height-mm",
+        value_name = "MM",
+        default_value_t = 0.0
+    )]
+    pub robot_height_mm: f64,
+    /// Focal length (px).
+    #[arg(long = "focal", visible_alias = "focal-px", value_name = "PX")]
+    pub focal_px: f64,
+    /// Principal point "X,Y" (px); needed with --ellipses (images default to their centre).
+    #[arg(long, value_name = "X,Y")]
+    pub principal_point: Option<String>,
+    /// Distance between robot positions 1 and 2 (mm).
+    #[arg(
+        long = "displacement",
+        visible_alias = "displacement-mm",
+        value_name = "MM"
+    )]
+    pub displacement_mm: Option<f64>,
+}
+
+/// `homog robot locate`.
+#[derive(Debug, Clone, Args)]
+pub struct LocateArgs {
+    /// The calibration JSON written by `homog robot calibrate`.
+    #[arg(long, value_name = "CAL.json")]
+    pub calibration: PathBuf,
+    /// One ellipse "u,v,a,b,angle_deg" (px, semi-axes, degrees).
+    #[arg(long, value_name = "U,V,A,B,ANGLE", allow_hyphen_values = true, conflicts_with_all = ["ellipses", "images"])]
+    pub ellipse: Option<String>,
+    /// An ellipse file (format below).
+    #[arg(long, value_name = "FILE", conflicts_with = "images")]
+    pub ellipses: Option<PathBuf>,
+    /// Images of the robot.
+    #[arg(value_name = "IMG")]
+    pub images: Vec<PathBuf>,
+}
+
+/// `homog robot map`.
+#[derive(Debug, Clone, Args)]
+pub struct MapArgs {
+    /// Floor file: rows "X_mm Y_mm u v" (format below).
+    #[arg(long, value_name = "FLOOR.txt")]
+    pub floor: PathBuf,
+    /// Principal point "X,Y" (px): also decompose the map into focal length and pose.
+    #[arg(long, value_name = "X,Y")]
+    pub principal_point: Option<String>,
+    /// Image points "u,v" to map to the floor (repeatable).
+    #[arg(long = "locate", value_name = "U,V", allow_hyphen_values = true)]
+    pub locate: Vec<String>,
+}
 
 /// Run `homog robot`.
-pub fn run(_args: &RobotArgs) -> Result<Status> {
-    bail!("homog robot: not implemented yet")
+pub fn run(args: &RobotArgs) -> Result<Status> {
+    match &args.command {
+        RobotCommand::Calibrate(a) => calibrate(a),
+        RobotCommand::Locate(a) => locate(a),
+        RobotCommand::Map(a) => map(a),
+    }
+}
+
+fn images_not_wired(images: &[PathBuf]) -> Result<()> {
+    if !images.is_empty() {
+        bail!(
+            "image input needs the robot detector, which this build does not have yet: give the rim ellipses with --ellipses FILE ({} image(s) given)",
+            images.len()
+        );
+    }
+    Ok(())
+}
+
+/// An ellipse in the JSON output.
+#[derive(Debug, Serialize)]
+pub struct EllipseJson {
+    center: [f64; 2],
+    axes: [f64; 2],
+    angle_deg: f64,
+    residual_px: f64,
+}
+
+impl From<&Ellipse> for EllipseJson {
+    fn from(e: &Ellipse) -> Self {
+        EllipseJson {
+            center: [e.center.x, e.center.y],
+            axes: e.axes,
+            angle_deg: e.angle.to_degrees(),
+            residual_px: e.residual,
+        }
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct DiagnosticsJson {
+    spread_deg: f64,
+    margin_deg: Option<f64>,
+    heights_mm: Vec<f64>,
+    height_disagreement: f64,
+    displacement_est_mm: f64,
+    hypotheses: Vec<usize>,
+    frontal: Vec<bool>,
+    principal_point_source: &'static str,
+}
+
+#[derive(Debug, Serialize)]
+struct PoseJson {
+    tilt_deg: f64,
+    pan_deg: f64,
+    pan_axis_deg: f64,
+    roll_deg: f64,
+    position_mm: [f64; 2],
+}
+
+impl From<&CameraPose> for PoseJson {
+    fn from(p: &CameraPose) -> Self {
+        PoseJson {
+            tilt_deg: p.tilt_rad.to_degrees(),
+            pan_deg: p.pan_rad.to_degrees(),
+            pan_axis_deg: p.pan_axis_rad.to_degrees(),
+            roll_deg: p.roll_rad.to_degrees(),
+            position_mm: p.position_mm,
+        }
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct CalibrationJson {
+    height_mm: f64,
+    plane_height_mm: f64,
+    #[serde(flatten)]
+    pose: PoseJson,
+    focal_px: f64,
+    principal_point: [f64; 2],
+    radius_mm: f64,
+    robot_height_mm: f64,
+    r_wc: [[f64; 3]; 3],
+    positions_mm: Vec<[f64; 2]>,
+    ellipses: Vec<EllipseJson>,
+    diagnostics: DiagnosticsJson,
+}
+
+fn calibration_json(
+    cal: &RobotCalibration,
+    ellipses: &[Ellipse],
+    pp_source: &'static str,
+) -> CalibrationJson {
+    let d = &cal.diagnostics;
+    let r = &cal.pose.r_wc;
+    CalibrationJson {
+        height_mm: cal.height_above_floor_mm(),
+        plane_height_mm: cal.pose.height_mm,
+        pose: PoseJson::from(&cal.pose),
+        focal_px: cal.intrinsics.focal_px,
+        principal_point: [cal.intrinsics.cx, cal.intrinsics.cy],
+        radius_mm: cal.radius_mm,
+        robot_height_mm: cal.robot_height_mm,
+        r_wc: std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)])),
+        positions_mm: cal.positions_mm.clone(),
+        ellipses: ellipses.iter().map(EllipseJson::from).collect(),
+        diagnostics: DiagnosticsJson {
+            spread_deg: d.spread_deg,
+            margin_deg: d.margin_deg.is_finite().then_some(d.margin_deg),
+            heights_mm: d.heights_mm.clone(),
+            height_disagreement: d.height_disagreement,
+            displacement_est_mm: d.displacement_est_mm,
+            hypotheses: d.hypotheses.clone(),
+            frontal: d.frontal.clone(),
+            principal_point_source: pp_source,
+        },
+    }
+}
+
+fn calibrate(a: &CalibrateArgs) -> Result<Status> {
+    images_not_wired(&a.images)?;
+    let Some(file) = &a.ellipses else {
+        bail!("give the rim ellipses with --ellipses FILE (or images IMG1 IMG2 …)");
+    };
+    let Some(pp) = &a.principal_point else {
+        bail!("--ellipses needs --principal-point X,Y (the principal point cannot be taken from an image centre without images)");
+    };
+    let pp = parse_pair("--principal-point", pp)?;
+    let ellipses = read_ellipses(&InputPath::from_arg(Some(file)))?;
+    let k = Intrinsics::new(a.focal_px, pp.x, pp.y)?;
+    let mut opts = CalibrationOptions::new(a.radius_mm);
+    opts.robot_height_mm = a.robot_height_mm;
+    opts.displacement_mm = a.displacement_mm;
+    let conics: Vec<_> = ellipses.iter().map(|e| e.conic).collect();
+    let cal = calibrate_camera(&conics, &k, &opts)?;
+    let mut out = output::stdout();
+    output::write_json(&mut out, &calibration_json(&cal, &ellipses, "given"))?;
+    out.flush()?;
+    Ok(Status::Success)
+}
+
+#[derive(Debug, Serialize)]
+struct LocatedJson {
+    position_mm: [f64; 2],
+    distance_mm: f64,
+    normal_error_deg: f64,
+    ellipse: EllipseJson,
+}
+
+fn located_json(l: &Located, e: &Ellipse) -> LocatedJson {
+    LocatedJson {
+        position_mm: l.position_mm,
+        distance_mm: l.distance_mm,
+        normal_error_deg: l.normal_error_deg,
+        ellipse: EllipseJson::from(e),
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct LocateReport {
+    positions: Vec<LocatedJson>,
+}
+
+fn locate(a: &LocateArgs) -> Result<Status> {
+    images_not_wired(&a.images)?;
+    let cal = read_calibration(&InputPath::from_arg(Some(&a.calibration)))?;
+    let ellipses = match (&a.ellipse, &a.ellipses) {
+        (Some(spec), None) => vec![parse_ellipse_spec(spec)?],
+        (None, Some(file)) => read_ellipses(&InputPath::from_arg(Some(file)))?,
+        _ => bail!(
+            "give the robot's rim as --ellipse \"u,v,a,b,angle_deg\", --ellipses FILE or an image"
+        ),
+    };
+    let positions = ellipses
+        .iter()
+        .map(|e| Ok(located_json(&cal.locate_ellipse(e)?, e)))
+        .collect::<Result<Vec<_>>>()?;
+    let mut out = output::stdout();
+    output::write_json(&mut out, &LocateReport { positions })?;
+    out.flush()?;
+    Ok(Status::Success)
+}
+
+#[derive(Debug, Serialize)]
+struct DecompositionJson {
+    focal_px: f64,
+    focal_estimates_px: [f64; 2],
+    principal_point: [f64; 2],
+    height_mm: f64,
+    #[serde(flatten)]
+    pose: PoseJson,
+}
+
+#[derive(Debug, Serialize)]
+struct MapPoint {
+    image_px: [f64; 2],
+    floor_mm: [f64; 2],
+}
+
+#[derive(Debug, Serialize)]
+struct MapReport {
+    #[serde(rename = "H")]
+    h: [[f64; 3]; 3],
+    points: usize,
+    rms_px: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    decomposition: Option<DecompositionJson>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    located: Vec<MapPoint>,
+}
+
+fn map(a: &MapArgs) -> Result<Status> {
+    let (floor, image) = read_floor(&InputPath::from_arg(Some(&a.floor)))?;
+    let m = VirtualMap::fit(&floor, &image)?;
+    let decomposition = a
+        .principal_point
+        .as_deref()
+        .map(|pp| -> Result<DecompositionJson> {
+            let pp = parse_pair("--principal-point", pp)?;
+            let d = m.decompose(pp)?;
+            Ok(DecompositionJson {
+                focal_px: d.focal_px,
+                focal_estimates_px: d.focal_estimates_px,
+                principal_point: [pp.x, pp.y],
+                height_mm: d.pose.height_mm,
+                pose: PoseJson::from(&d.pose),
+            })
+        })
+        .transpose()?;
+    let located = a
+        .locate
+        .iter()
+        .map(|spec| {
+            let p: Point2 = parse_pair("--locate", spec)?;
+            let f = m.locate(p)?;
+            Ok(MapPoint {
+                image_px: [p.x, p.y],
+                floor_mm: [f.x, f.y],
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let report = MapReport {
+        h: m.floor_to_image.to_rows(),
+        points: floor.len(),
+        rms_px: m.rms_px,
+        decomposition,
+        located,
+    };
+    let mut out = output::stdout();
+    output::write_json(&mut out, &report)?;
+    out.flush()?;
+    Ok(Status::Success)
 }
