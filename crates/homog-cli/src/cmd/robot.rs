@@ -3,10 +3,14 @@
 //! Converts the inputs, calls `homog_core::robot` and formats JSON; no numerics here.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
+use homog_core::image_io::read_image;
+use homog_core::robot::detect::{detect_robot, DetectOptions, RobotDetection};
+use homog_core::robot::from_images::calibrate_from_detections;
+use homog_core::robot::overlay::draw_detection;
 use homog_core::robot::{
     calibrate_camera, CalibrationOptions, CameraPose, Ellipse, Intrinsics, Located,
     RobotCalibration, VirtualMap,
@@ -36,6 +40,22 @@ optical axis (0 = image rows horizontal). World frame: origin at the rim centre 
 Exit codes: 0 calibrated; 1 valid input but no calibration (inconsistent, ambiguous, scale
 mismatch, degenerate, not detected); 2 bad input.";
 
+const DETECT_HELP: &str = "\
+Detection: grey level, an automatic (Otsu) threshold, morphological opening and closing, the
+largest blob (refused, exit 1, when there is none, when two blobs of near-equal size compete or
+when it touches the image border), the bright top plate inside it, sub-pixel rim points where
+the grey profile crosses the local mid-level between plate and surroundings along rays from
+the plate's centre, and a direct least-squares ellipse fit. Formats: PNG, JPEG, BMP, TIFF, TGA
+(16-bit and colour images are converted to grey).
+
+Output: {\"detections\": [{\"image\", \"center\", \"axes\", \"angle_deg\", \"residual_px\",
+\"num_points\", \"rejected_points\", \"blob_threshold\", \"plate_threshold\", \"blob_area_px\",
+\"plate_area_px\"}, …]} (pixels; origin at the centre of the top-left pixel, x right, y down).
+
+Examples:
+  homog robot detect robot_1.png
+  homog robot detect --draw out/ robot_1.png robot_2.png";
+
 const MAP_HELP: &str = "\
 Floor file: rows \"X_mm Y_mm u v\" (a robot floor position and its image position), at least 4,
 4 of them non-collinear; or JSON {\"floor_mm\": [[X, Y], …], \"image_px\": [[u, v], …]}.
@@ -58,6 +78,9 @@ pub enum RobotCommand {
     /// Locate the robot on the floor from its rim ellipse on a calibrated camera.
     #[command(after_help = ELLIPSES_HELP)]
     Locate(LocateArgs),
+    /// Detect the robot's top rim in images and print the fitted ellipses (JSON).
+    #[command(after_help = DETECT_HELP)]
+    Detect(DetectArgs),
     /// The floor↔image homography (virtual map) from ≥ 4 robot positions.
     #[command(after_help = MAP_HELP)]
     Map(MapArgs),
@@ -96,6 +119,20 @@ pub struct CalibrateArgs {
         value_name = "MM"
     )]
     pub displacement_mm: Option<f64>,
+    /// Write each image with its detected rim ellipse into DIR (as NAME_detected.png).
+    #[arg(long, value_name = "DIR", conflicts_with = "ellipses")]
+    pub draw: Option<PathBuf>,
+}
+
+/// `homog robot detect`.
+#[derive(Debug, Clone, Args)]
+pub struct DetectArgs {
+    /// Images of the robot.
+    #[arg(value_name = "IMG", required = true)]
+    pub images: Vec<PathBuf>,
+    /// Write each image with its detected rim ellipse into DIR (as NAME_detected.png).
+    #[arg(long, value_name = "DIR")]
+    pub draw: Option<PathBuf>,
 }
 
 /// `homog robot locate`.
@@ -134,18 +171,150 @@ pub fn run(args: &RobotArgs) -> Result<Status> {
     match &args.command {
         RobotCommand::Calibrate(a) => calibrate(a),
         RobotCommand::Locate(a) => locate(a),
+        RobotCommand::Detect(a) => detect(a),
         RobotCommand::Map(a) => map(a),
     }
 }
 
-fn images_not_wired(images: &[PathBuf]) -> Result<()> {
-    if !images.is_empty() {
-        bail!(
-            "image input needs the robot detector, which this build does not have yet: give the rim ellipses with --ellipses FILE ({} image(s) given)",
-            images.len()
-        );
+/// Read the images (decoding limits of `homog_core::image_io`).
+fn read_images(paths: &[PathBuf]) -> Result<Vec<image::DynamicImage>> {
+    Ok(paths
+        .iter()
+        .map(|p| read_image(p))
+        .collect::<homog_core::Result<Vec<_>>>()?)
+}
+
+/// Detect the robot in one image, the error naming the file.
+fn detect_one(path: &Path, img: &image::DynamicImage) -> Result<RobotDetection> {
+    detect_robot(img, &DetectOptions::default()).map_err(|e| name_image_error(path, e))
+}
+
+/// A detection error with the file's name in front (keeping its variant for the exit code).
+fn name_image_error(path: &Path, e: homog_core::Error) -> anyhow::Error {
+    let name = path.display();
+    match e {
+        homog_core::Error::NotDetected { reason } => homog_core::Error::NotDetected {
+            reason: format!("{name}: {reason}"),
+        }
+        .into(),
+        other => anyhow::Error::from(other).context(name.to_string()),
+    }
+}
+
+/// Write each image with its detection drawn into `dir` as `NAME_detected.png`.
+fn draw_all(
+    dir: &Path,
+    paths: &[PathBuf],
+    images: &[image::DynamicImage],
+    detections: &[RobotDetection],
+) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
+    for ((path, img), det) in paths.iter().zip(images).zip(detections) {
+        let stem = path
+            .file_stem()
+            .map_or_else(|| "image".into(), |s| s.to_string_lossy().into_owned());
+        let out = dir.join(format!("{stem}_detected.png"));
+        let drawn = image::DynamicImage::ImageRgb8(draw_detection(img, det));
+        crate::cmd::warp::save_image(&drawn, &out)?;
     }
     Ok(())
+}
+
+/// What a detection used, in the JSON output.
+#[derive(Debug, Serialize)]
+struct DetectionJson {
+    image: String,
+    #[serde(flatten)]
+    ellipse: EllipseJson,
+    num_points: usize,
+    rejected_points: usize,
+    blob_threshold: u8,
+    plate_threshold: u8,
+    blob_area_px: usize,
+    plate_area_px: usize,
+}
+
+fn detection_json(path: &Path, d: &RobotDetection) -> DetectionJson {
+    DetectionJson {
+        image: path.display().to_string(),
+        ellipse: EllipseJson::from(&d.ellipse),
+        num_points: d.num_points(),
+        rejected_points: d.rejected_points,
+        blob_threshold: d.blob_threshold,
+        plate_threshold: d.plate_threshold,
+        blob_area_px: d.blob_area_px,
+        plate_area_px: d.plate_area_px,
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct DetectReport {
+    detections: Vec<DetectionJson>,
+}
+
+fn detect(a: &DetectArgs) -> Result<Status> {
+    let images = read_images(&a.images)?;
+    let detections = a
+        .images
+        .iter()
+        .zip(&images)
+        .map(|(p, img)| detect_one(p, img))
+        .collect::<Result<Vec<_>>>()?;
+    if let Some(dir) = &a.draw {
+        draw_all(dir, &a.images, &images, &detections)?;
+    }
+    let report = DetectReport {
+        detections: a
+            .images
+            .iter()
+            .zip(&detections)
+            .map(|(p, d)| detection_json(p, d))
+            .collect(),
+    };
+    let mut out = output::stdout();
+    output::write_json(&mut out, &report)?;
+    out.flush()?;
+    Ok(Status::Success)
+}
+
+fn calibrate_images(a: &CalibrateArgs) -> Result<Status> {
+    let images = read_images(&a.images)?;
+    let pp = a
+        .principal_point
+        .as_deref()
+        .map(|s| parse_pair("--principal-point", s).map(|p| [p.x, p.y]))
+        .transpose()?;
+    let mut opts = CalibrationOptions::new(a.radius_mm);
+    opts.robot_height_mm = a.robot_height_mm;
+    opts.displacement_mm = a.displacement_mm;
+    // Detect first (errors name the file), then calibrate from the detections' conics.
+    let detections = a
+        .images
+        .iter()
+        .zip(&images)
+        .map(|(p, img)| detect_one(p, img))
+        .collect::<Result<Vec<_>>>()?;
+    if let Some(dir) = &a.draw {
+        draw_all(dir, &a.images, &images, &detections)?;
+    }
+    let cal = calibrate_from_detections(detections, a.focal_px, pp, &opts)?;
+    let ellipses: Vec<Ellipse> = cal.detections.iter().map(|d| d.ellipse).collect();
+    let source = if cal.principal_point_is_image_centre {
+        "image centre ((width - 1)/2, (height - 1)/2)"
+    } else {
+        "given"
+    };
+    let mut json = calibration_json(&cal.calibration, &ellipses, source);
+    json.detections = a
+        .images
+        .iter()
+        .zip(&cal.detections)
+        .map(|(p, d)| detection_json(p, d))
+        .collect();
+    let mut out = output::stdout();
+    output::write_json(&mut out, &json)?;
+    out.flush()?;
+    Ok(Status::Success)
 }
 
 /// An ellipse in the JSON output.
@@ -214,6 +383,8 @@ struct CalibrationJson {
     r_wc: [[f64; 3]; 3],
     positions_mm: Vec<[f64; 2]>,
     ellipses: Vec<EllipseJson>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    detections: Vec<DetectionJson>,
     diagnostics: DiagnosticsJson,
 }
 
@@ -235,6 +406,7 @@ fn calibration_json(
         r_wc: std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)])),
         positions_mm: cal.positions_mm.clone(),
         ellipses: ellipses.iter().map(EllipseJson::from).collect(),
+        detections: Vec::new(),
         diagnostics: DiagnosticsJson {
             spread_deg: d.spread_deg,
             margin_deg: d.margin_deg.is_finite().then_some(d.margin_deg),
@@ -249,7 +421,9 @@ fn calibration_json(
 }
 
 fn calibrate(a: &CalibrateArgs) -> Result<Status> {
-    images_not_wired(&a.images)?;
+    if !a.images.is_empty() {
+        return calibrate_images(a);
+    }
     let Some(file) = &a.ellipses else {
         bail!("give the rim ellipses with --ellipses FILE (or images IMG1 IMG2 …)");
     };
@@ -293,9 +467,16 @@ struct LocateReport {
 }
 
 fn locate(a: &LocateArgs) -> Result<Status> {
-    images_not_wired(&a.images)?;
     let cal = read_calibration(&InputPath::from_arg(Some(&a.calibration)))?;
     let ellipses = match (&a.ellipse, &a.ellipses) {
+        (None, None) if !a.images.is_empty() => {
+            let images = read_images(&a.images)?;
+            a.images
+                .iter()
+                .zip(&images)
+                .map(|(p, img)| detect_one(p, img).map(|d| d.ellipse))
+                .collect::<Result<Vec<_>>>()?
+        }
         (Some(spec), None) => vec![parse_ellipse_spec(spec)?],
         (None, Some(file)) => read_ellipses(&InputPath::from_arg(Some(file)))?,
         _ => bail!(

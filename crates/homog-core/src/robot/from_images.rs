@@ -72,15 +72,43 @@ pub fn calibrate_from_images(
             got: images.len(),
         });
     }
+    let detections = detect_all(images, detect)?;
+    calibrate_from_detections(detections, focal_px, principal_point, opts)
+}
+
+/// [`calibrate_from_images`] on detections already made (e.g. to report or draw each one
+/// before calibrating): with `principal_point = None` the centre of the detections' images.
+///
+/// Errors: as [`calibrate_from_images`], without the detection errors.
+///
+/// ```
+/// use homog_core::robot::from_images::{calibrate_from_detections, calibrate_from_images};
+/// use homog_core::robot::CalibrationOptions;
+/// // Fewer than two positions cannot calibrate.
+/// let e = calibrate_from_detections(Vec::new(), 500.0, None, &CalibrationOptions::new(150.0));
+/// assert!(matches!(e, Err(homog_core::Error::TooFewPoints { needed: 2, got: 0 })));
+/// ```
+pub fn calibrate_from_detections(
+    detections: Vec<RobotDetection>,
+    focal_px: f64,
+    principal_point: Option<[f64; 2]>,
+    opts: &CalibrationOptions,
+) -> Result<ImageCalibration> {
+    if detections.len() < 2 {
+        return Err(Error::TooFewPoints {
+            needed: 2,
+            got: detections.len(),
+        });
+    }
     let is_centre = principal_point.is_none();
     let pp = if let Some(pp) = principal_point {
         pp
     } else {
-        let (w, h) = (images[0].width(), images[0].height());
-        if let Some((i, img)) = images
+        let (w, h) = detections[0].image_size;
+        if let Some((i, d)) = detections
             .iter()
             .enumerate()
-            .find(|(_, im)| (im.width(), im.height()) != (w, h))
+            .find(|(_, d)| d.image_size != (w, h))
         {
             return Err(Error::InvalidInput {
                 what: "images",
@@ -88,15 +116,14 @@ pub fn calibrate_from_images(
                     "image {} is {}×{} but image 1 is {w}×{h}: give the principal point, the \
                      image centre is not defined for images of different sizes",
                     i + 1,
-                    img.width(),
-                    img.height()
+                    d.image_size.0,
+                    d.image_size.1
                 ),
             });
         }
         image_centre(w, h)
     };
     let k = Intrinsics::new(focal_px, pp[0], pp[1])?;
-    let detections = detect_all(images, detect)?;
     let conics: Vec<_> = detections.iter().map(|d| d.ellipse.conic).collect();
     let calibration = calibrate_camera(&conics, &k, opts)?;
     Ok(ImageCalibration {
