@@ -941,3 +941,265 @@ fn demo_report() {
         assert!(out.contains(s), "{s:?} missing from:\n{out}");
     }
 }
+
+// ---------------------------------------------------------------- robot
+
+fn robot_data(name: &str) -> String {
+    format!("{DATA}../robot/{name}")
+}
+
+#[test]
+fn robot_calibrate_from_an_ellipse_file() {
+    for file in ["ellipses.txt", "ellipses.json"] {
+        let o = homog(&[
+            "robot",
+            "calibrate",
+            "--radius",
+            "150",
+            "--robot-height",
+            "240",
+            "--focal",
+            "800",
+            "--principal-point",
+            "320,240",
+            "--displacement",
+            "900",
+            "--ellipses",
+            &robot_data(file),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let v = json(&o);
+        assert!(
+            (v["height_mm"].as_f64().unwrap() - 1540.0).abs() < 1e-6,
+            "{file}"
+        );
+        assert!((v["plane_height_mm"].as_f64().unwrap() - 1300.0).abs() < 1e-6);
+        assert!((v["tilt_deg"].as_f64().unwrap() - 48.0).abs() < 1e-9);
+        assert!((v["pan_deg"].as_f64().unwrap() + 15.0).abs() < 1e-9);
+        assert!(v["roll_deg"].as_f64().unwrap().abs() < 1e-9);
+        assert!((v["position_mm"][0].as_f64().unwrap() - 800.0).abs() < 1e-6);
+        assert!((v["position_mm"][1].as_f64().unwrap() + 1200.0).abs() < 1e-6);
+        let d = &v["diagnostics"];
+        assert!((d["displacement_est_mm"].as_f64().unwrap() - 900.0).abs() < 1e-6);
+        assert!(d["margin_deg"].as_f64().unwrap() > 2.0);
+    }
+}
+
+#[test]
+fn robot_calibrate_then_locate() {
+    let dir = scratch("robot_locate");
+    let cal = dir.join("cal.json");
+    let o = homog(&[
+        "robot",
+        "calibrate",
+        "--radius",
+        "150",
+        "--focal",
+        "800",
+        "--principal-point",
+        "320,240",
+        "--displacement",
+        "900",
+        "--ellipses",
+        &robot_data("ellipses.txt"),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::write(&cal, &o.stdout).unwrap();
+    let cal = cal.to_str().unwrap();
+    let o = homog(&[
+        "robot",
+        "locate",
+        "--calibration",
+        cal,
+        "--ellipse",
+        "511.07638617961396,340.586379085692,72.60702907576513,51.70897524219345,15.39619946097305",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let p = &json(&o)["positions"][0]["position_mm"];
+    assert!((p[0].as_f64().unwrap() - 900.0).abs() < 1e-6 && p[1].as_f64().unwrap().abs() < 1e-6);
+    let o = homog(&[
+        "robot",
+        "locate",
+        "--calibration",
+        cal,
+        "--ellipses",
+        &robot_data("ellipses.json"),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&o);
+    let p = &v["positions"][0]["position_mm"];
+    assert!(p[0].as_f64().unwrap().abs() < 1e-6 && p[1].as_f64().unwrap().abs() < 1e-6);
+    assert_error(
+        &homog(&[
+            "robot",
+            "locate",
+            "--calibration",
+            cal,
+            "--ellipse",
+            "1,2,3",
+        ]),
+        2,
+        "five numbers",
+    );
+    assert_error(
+        &homog(&[
+            "robot",
+            "locate",
+            "--calibration",
+            &robot_data("floor.txt"),
+            "--ellipse",
+            "1,2,3,4,5",
+        ]),
+        2,
+        "malformed JSON",
+    );
+}
+
+#[test]
+fn robot_calibrate_failures_and_exit_codes() {
+    let base = |focal: &str, w: &str| {
+        homog(&[
+            "robot",
+            "calibrate",
+            "--radius",
+            "150",
+            "--focal",
+            focal,
+            "--principal-point",
+            "320,240",
+            "--displacement",
+            w,
+            "--ellipses",
+            &robot_data("ellipses.txt"),
+        ])
+    };
+    assert_error(&base("1000", "900"), 1, "inconsistent");
+    assert_error(&base("800", "1200"), 1, "scale mismatch");
+    assert_error(
+        &homog(&[
+            "robot",
+            "calibrate",
+            "--radius",
+            "150",
+            "--focal",
+            "800",
+            "--displacement",
+            "900",
+            "--ellipses",
+            &robot_data("ellipses.txt"),
+        ]),
+        2,
+        "--principal-point",
+    );
+    assert_error(
+        &homog(&[
+            "robot",
+            "calibrate",
+            "--radius",
+            "150",
+            "--focal",
+            "800",
+            "--displacement",
+            "900",
+            "a.png",
+            "b.png",
+        ]),
+        2,
+        "image input needs",
+    );
+    assert_error(
+        &homog(&[
+            "robot",
+            "calibrate",
+            "--radius=-1",
+            "--focal",
+            "800",
+            "--principal-point",
+            "320,240",
+            "--ellipses",
+            &robot_data("ellipses.txt"),
+        ]),
+        2,
+        "radius",
+    );
+    // --ellipses and images are mutually exclusive (a usage error).
+    let o = homog(&[
+        "robot",
+        "calibrate",
+        "--radius",
+        "150",
+        "--focal",
+        "800",
+        "--ellipses",
+        &robot_data("ellipses.txt"),
+        "a.png",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let dir = scratch("robot_bad_ellipses");
+    let bad = dir.join("bad.txt");
+    std::fs::write(&bad, "1 2 3 4 5\n1 2 3 4\n").unwrap();
+    assert_error(
+        &homog(&[
+            "robot",
+            "calibrate",
+            "--radius",
+            "150",
+            "--focal",
+            "800",
+            "--principal-point",
+            "0,0",
+            "--ellipses",
+            bad.to_str().unwrap(),
+        ]),
+        2,
+        "bad.txt:2",
+    );
+}
+
+#[test]
+fn robot_map_locates_and_decomposes() {
+    let o = homog(&[
+        "robot",
+        "map",
+        "--floor",
+        &robot_data("square.txt"),
+        "--principal-point",
+        "320,240",
+        "--locate",
+        "123.872193,262.043959",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&o);
+    let d = &v["decomposition"];
+    assert!((d["focal_px"].as_f64().unwrap() - 800.0).abs() < 1e-3);
+    assert!((d["height_mm"].as_f64().unwrap() - 1300.0).abs() < 1e-3);
+    assert!((d["tilt_deg"].as_f64().unwrap() - 48.0).abs() < 1e-5);
+    let f = &v["located"][0]["floor_mm"];
+    assert!(f[0].as_f64().unwrap().abs() < 1e-3 && f[1].as_f64().unwrap().abs() < 1e-3);
+    // The seed's table: the map works, its decomposition is refused (the two focal lengths
+    // disagree by more than 10 %).
+    let o = homog(&[
+        "robot",
+        "map",
+        "--floor",
+        &robot_data("floor.txt"),
+        "--locate",
+        "311.2321,116.0344",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(json(&o)["rms_px"].as_f64().unwrap() < 10.0);
+    assert_error(
+        &homog(&[
+            "robot",
+            "map",
+            "--floor",
+            &robot_data("floor.txt"),
+            "--principal-point",
+            "320,240",
+        ]),
+        1,
+        "focal",
+    );
+    assert!(stdout(&homog(&["robot", "map", "--help"])).contains("Example"));
+    assert!(stdout(&homog(&["robot", "calibrate", "--help"])).contains("angle_deg"));
+}

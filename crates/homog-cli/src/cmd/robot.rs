@@ -22,6 +22,11 @@ use crate::robot_input::{
 };
 
 const ELLIPSES_HELP: &str = "\
+Examples:
+  homog robot calibrate --radius 150 --robot-height 240 --focal 800 --principal-point 320,240 \\
+      --displacement 900 --ellipses tests/data/robot/ellipses.txt > cal.json
+  homog robot locate --calibration cal.json --ellipse 511.08,340.59,72.61,51.71,15.40
+
 Ellipse file (one robot position per ellipse, in order; pixels, u right, v down):
   JSON: {\"ellipses\": [{\"center\": [u, v], \"axes\": [a, b], \"angle_deg\": θ}, …]}
         (semi-axes; θ = angle of the first axis from +u toward +v) or entries
@@ -37,6 +42,9 @@ Exit codes: 0 calibrated; 1 valid input but no calibration (inconsistent, ambigu
 mismatch, degenerate, not detected); 2 bad input.";
 
 const MAP_HELP: &str = "\
+Examples:
+  homog robot map --floor tests/data/robot/square.txt --principal-point 320,240 --locate 300,200
+
 Floor file: rows \"X_mm Y_mm u v\" (a robot floor position and its image position), at least 4,
 4 of them non-collinear; or JSON {\"floor_mm\": [[X, Y], …], \"image_px\": [[u, v], …]}.
 Floor coordinates must be right-handed (Z = X × Y up) for the decomposition.";
