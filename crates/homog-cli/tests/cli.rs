@@ -1105,7 +1105,7 @@ fn robot_calibrate_failures_and_exit_codes() {
             "b.png",
         ]),
         2,
-        "image input needs",
+        "a.png: No such file",
     );
     assert_error(
         &homog(&[
