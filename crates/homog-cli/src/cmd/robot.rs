@@ -30,6 +30,14 @@ Examples:
   homog robot calibrate --radius 150 --robot-height 240 --focal 800 --principal-point 320,240 \\
       --displacement 900 --ellipses tests/data/robot/ellipses.txt > cal.json
   homog robot locate --calibration cal.json --ellipse 511.08,340.59,72.61,51.71,15.40
+  homog robot calibrate --radius 180 --robot-height 200 --focal 380 --displacement 500 \\
+      --draw out/ robot_1.png robot_2.png > cal.json
+  homog robot locate --calibration cal.json robot_3.png
+
+Images (PNG, JPEG, BMP, TIFF, TGA): the robot's top rim is detected in each (see `homog robot
+detect --help`); without --principal-point the images' centre ((width - 1)/2, (height - 1)/2)
+is used and diagnostics.principal_point_source says so; --draw DIR writes each image with its
+detected ellipse as DIR/NAME_detected.png.
 
 Ellipse file (one robot position per ellipse, in order; pixels, u right, v down):
   JSON: {\"ellipses\": [{\"center\": [u, v], \"axes\": [a, b], \"angle_deg\": θ}, …]}
