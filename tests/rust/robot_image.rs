@@ -174,6 +174,7 @@ fn calibration_from_rendered_images_over_the_twelve_cases() {
         });
     }
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
+    let mut sq = (0.0f64, 0.0f64, 0.0f64);
     for c in &configs {
         let (dh, dt, dp) = end_to_end(c);
         eprintln!(
@@ -183,6 +184,7 @@ fn calibration_from_rendered_images_over_the_twelve_cases() {
             dt,
             dp
         );
+        sq = (sq.0 + dh * dh, sq.1 + dt * dt, sq.2 + dp * dp);
         worst = (
             worst.0.max(dh.abs()),
             worst.1.max(dt.abs()),
@@ -195,6 +197,17 @@ fn calibration_from_rendered_images_over_the_twelve_cases() {
         worst.1,
         worst.2
     );
+    let n = configs.len() as f64;
+    let rms = ((sq.0 / n).sqrt(), (sq.1 / n).sqrt(), (sq.2 / n).sqrt());
+    eprintln!(
+        "rms: height {:.3} %, tilt {:.4}°, pan {:.4}°",
+        100.0 * rms.0,
+        rms.1,
+        rms.2
+    );
+    // Sub-pixel rims: about 0.2 % of height and 0.08° of tilt (a pixel-level contour costs
+    // about 0.3° of tilt).
+    assert!(rms.0 < 0.002 && rms.1 < 0.1, "rms {rms:?}");
     assert!(worst.0 < 0.005, "height error {} %", 100.0 * worst.0);
     assert!(worst.1 < 0.25, "tilt error {}°", worst.1);
     assert!(worst.2 < 0.25, "pan error {}°", worst.2);

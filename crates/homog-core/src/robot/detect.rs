@@ -7,9 +7,11 @@
 //!
 //! 1. **Grey level**: the image's luma (`0 … 1` as `f32` for the sub-pixel stage, `0 … 255`
 //!    for the thresholds); 16-bit, RGB and RGBA inputs are converted.
-//! 2. **Automatic threshold** (Otsu's level over the whole image): the robot (plate and body
-//!    side) against the floor. A fixed threshold fails as soon as the lighting changes; Otsu's
-//!    level follows the image's histogram.
+//! 2. **Automatic threshold** (Otsu's level over the whole image): the robot against the
+//!    floor. A fixed threshold fails as soon as the lighting changes; Otsu's level follows the
+//!    image's histogram. When that level splits a bright floor texture instead (the largest
+//!    blob touches the border, or three or more blobs of similar size), it is raised once to
+//!    Otsu's level over the pixels above it.
 //! 3. **Morphology**: an opening (removes specks of noise and thin bright texture) followed by
 //!    a closing (fills small holes), both with an L∞ disc of [`DetectOptions::morphology_radius_px`].
 //! 4. **The robot's blob**: the largest 8-connected component. Refused with
@@ -26,8 +28,17 @@
 //!    sampled with bilinear interpolation around the plate mask's boundary; the rim point is
 //!    where the profile crosses the *local* mid-level between the plate just inside and the
 //!    surroundings just outside (the floor on the far arc, the body side on the near arc),
-//!    located by linear interpolation between samples and re-centred twice. The silhouette
-//!    (plate + body side) is never used: its ellipse axes are 17–45 % too large.
+//!    located by linear interpolation between samples and re-centred twice. A ray gives no
+//!    point when the step is weaker than [`DetectOptions::min_contrast`] or when the
+//!    surroundings are not flat over the next 3 px (a floor texture edge next to the rim).
+//!    At least half the rays must give a point. The silhouette (plate + body side) is never
+//!    used: its ellipse axes are 17–45 % too large.
+//!
+//!    Known limit: where the body side shows as a sliver thinner than about a pixel (views
+//!    close to the robot's vertical) and its grey level lies between the plate's and the
+//!    floor's, the sliver is blended into the rim's edge pixels and biases those rim points
+//!    outward by a fraction of the sliver's width; a body side close to the floor's grey
+//!    level, or darker, does not.
 //! 7. **Ellipse fit** ([`fit_ellipse`], normalised direct least squares) to the rim points,
 //!    then one pass that drops points farther than `max(3 × 1.4826 × median, 0.5 px)` from the
 //!    first ellipse (a floor texture edge touching the rim, a specular spot) and refits.
