@@ -10,8 +10,20 @@ from typing import Any, Literal, final
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
+# The `robot` submodule (`homog._homog.robot`, re-exported as `homog.robot`); its stubs are
+# in `robot.pyi`.
+from . import robot as robot
+
 __all__ = [
     "__version__",
+    "robot",
+    "UnknownNameError",
+    "InvalidInputError",
+    "ImageError",
+    "NotDetectedError",
+    "InconsistentError",
+    "AmbiguousError",
+    "ScaleMismatchError",
     "HomogError",
     "DegenerateError",
     "NoConsensusError",
