@@ -3,7 +3,9 @@
 Fit an ellipse to the robot's top-rim edge points in each image, take the closed-form pose of
 a circle of known radius from each ellipse, and calibrate the camera's height, tilt, pan and
 roll from two or more robot positions with the known displacement between positions 1 and 2.
-``VirtualMap`` is the floor↔image homography from ≥ 4 robot positions.
+``VirtualMap`` is the floor↔image homography from ≥ 4 robot positions. ``detect`` finds the
+robot's top rim in an image (numpy array or file path) and ``calibrate(images=…)`` calibrates
+straight from images; ``render`` draws synthetic images of the robot to try them on.
 
 Conventions: lengths in mm, image points in px (u right, v down); angles in degrees where the
 name ends in ``_deg``, radians otherwise. World frame: origin at the rim centre of position 1,
@@ -19,6 +21,8 @@ Ellipse = _robot.Ellipse
 RobotCalibration = _robot.RobotCalibration
 VirtualMap = _robot.VirtualMap
 calibrate = _robot.calibrate
+detect = _robot.detect
 fit_ellipse = _robot.fit_ellipse
+render = _robot.render
 
-__all__ = ["Ellipse", "RobotCalibration", "VirtualMap", "calibrate", "fit_ellipse"]
+__all__ = ["Ellipse", "RobotCalibration", "VirtualMap", "calibrate", "detect", "fit_ellipse", "render"]

@@ -1,11 +1,12 @@
 """Stubs of ``homog.robot`` (implemented in ``homog._homog.robot``)."""
 
+from collections.abc import Sequence
 from typing import Any, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Ellipse", "RobotCalibration", "VirtualMap", "calibrate", "fit_ellipse"]
+__all__ = ["Ellipse", "RobotCalibration", "VirtualMap", "calibrate", "detect", "fit_ellipse", "render"]
 
 @final
 class Ellipse:
@@ -33,6 +34,9 @@ class Ellipse:
     @property
     def residual(self) -> float:
         """RMS Sampson distance of the fitted points, px."""
+    @property
+    def num_points(self) -> int:
+        """Number of points fitted (0 when not fitted)."""
 
 @final
 class RobotCalibration:
@@ -119,3 +123,26 @@ def calibrate(
     principal_point: tuple[float, float] | None = None,
 ) -> RobotCalibration:
     """Calibrate the camera from the robot's rim ellipses at ≥ 2 positions."""
+
+def detect(image: Any) -> Ellipse:
+    """The robot's top-rim ellipse in an image (numpy array or file path)."""
+
+def render(
+    *,
+    robots_mm: Sequence[tuple[float, float]],
+    radius_mm: float,
+    robot_height_mm: float = 0.0,
+    camera_height_mm: float,
+    tilt_deg: float,
+    pan_axis_deg: float = 0.0,
+    roll_deg: float = 0.0,
+    camera_position_mm: tuple[float, float] = (0.0, 0.0),
+    focal_px: float,
+    principal_point: tuple[float, float] | None = None,
+    size: tuple[int, int] = (640, 480),
+    exposure: float = 1.0,
+    light_gradient: tuple[float, float] = (0.35, 0.2),
+    noise_sigma: float = 2.0,
+    seed: int = 1,
+) -> tuple[NDArray[np.uint8], list[Ellipse]]:
+    """A synthetic (H, W, 3) image of cylindrical robots and their true rim ellipses."""

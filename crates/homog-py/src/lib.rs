@@ -16,6 +16,7 @@
 //! | `result.rs` | `RobustResult`, `Degeneracy` |
 //! | `pitch.rs` | `Pitch`, `calibrate_pitch`, `PitchCalibration`, tira-teima results |
 //! | `robot.rs` | `homog.robot`: `detect`, `calibrate`, `VirtualMap` |
+//! | `robot_image.rs` | image arguments of `homog.robot` (arrays, paths), `render` |
 
 use pyo3::prelude::*;
 
@@ -28,6 +29,7 @@ mod pitch;
 mod refine;
 mod result;
 mod robot;
+mod robot_image;
 mod robust;
 mod solvers;
 

@@ -10,13 +10,15 @@ use homog_core::robot::{
     calibrate_camera, fit_ellipse as core_fit_ellipse, CalibrationOptions, Ellipse as CoreEllipse,
     Intrinsics, RobotCalibration as CoreCalibration, VirtualMap as CoreMap,
 };
+use homog_core::robot::from_images::calibrate_from_detections;
 use homog_core::{Error, Point2};
 use nalgebra::Matrix3;
-use numpy::{PyArray2, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert;
+use crate::robot_image;
 use crate::errors::to_py_err;
 
 fn invalid(what: &'static str, reason: impl Into<String>) -> PyErr {
@@ -26,12 +28,6 @@ fn invalid(what: &'static str, reason: impl Into<String>) -> PyErr {
     })
 }
 
-fn image_input_error() -> PyErr {
-    invalid(
-        "images",
-        "image input needs the robot detector (homog.robot.detect), which this build does not have yet: pass ellipses instead",
-    )
-}
 
 fn matrix_of(rows: [[f64; 3]; 3]) -> Matrix3<f64> {
     Matrix3::from_fn(|r, c| rows[r][c])
@@ -55,6 +51,8 @@ fn rows_of(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
 ///     conic: (3, 3) matrix C with ``pᵀCp = 0`` on the ellipse for ``p = (u, v, 1)``,
 ///         ``‖C‖_F = 1``, ``pᵀCp < 0`` inside.
 ///     residual: RMS Sampson distance of the fitted points, px (0 when not fitted).
+///     num_points: number of points fitted (the rim points of :func:`detect`; 0 when not
+///         fitted).
 ///
 /// Example:
 ///     >>> import math, homog.robot
@@ -65,6 +63,14 @@ fn rows_of(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
 #[derive(Debug, Clone)]
 pub struct PyEllipse {
     inner: CoreEllipse,
+    num_points: usize,
+}
+
+impl PyEllipse {
+    /// An ellipse fitted to `num_points` points (0 when given by parameters or a conic).
+    pub fn fitted(inner: CoreEllipse, num_points: usize) -> Self {
+        PyEllipse { inner, num_points }
+    }
 }
 
 #[pymethods]
@@ -72,7 +78,7 @@ impl PyEllipse {
     #[new]
     fn new(center: (f64, f64), axes: (f64, f64), angle: f64) -> PyResult<Self> {
         CoreEllipse::from_parameters(Point2::new(center.0, center.1), [axes.0, axes.1], angle)
-            .map(|inner| PyEllipse { inner })
+            .map(|inner| PyEllipse::fitted(inner, 0))
             .map_err(to_py_err)
     }
 
@@ -84,7 +90,7 @@ impl PyEllipse {
     fn from_conic(conic: &Bound<'_, PyAny>) -> PyResult<Self> {
         let m = matrix_of(convert::matrix3(conic, "conic")?);
         CoreEllipse::from_conic(&m)
-            .map(|inner| PyEllipse { inner })
+            .map(|inner| PyEllipse::fitted(inner, 0))
             .map_err(to_py_err)
     }
 
@@ -111,6 +117,10 @@ impl PyEllipse {
     #[getter]
     fn residual(&self) -> f64 {
         self.inner.residual
+    }
+    #[getter]
+    fn num_points(&self) -> usize {
+        self.num_points
     }
 
     fn __repr__(&self) -> String {
@@ -148,7 +158,7 @@ impl PyEllipse {
 fn fit_ellipse(py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<PyEllipse> {
     let pts = convert::points(points, "points")?;
     py.detach(|| core_fit_ellipse(&pts))
-        .map(|inner| PyEllipse { inner })
+        .map(|inner| PyEllipse::fitted(inner, pts.len()))
         .map_err(to_py_err)
 }
 
@@ -157,10 +167,9 @@ fn conic_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>> {
     if let Ok(e) = obj.cast::<PyEllipse>() {
         return Ok(e.get().inner.conic);
     }
-    if obj.is_instance_of::<pyo3::types::PyString>()
-        || obj.cast::<PyUntypedArray>().is_ok_and(|a| a.ndim() != 2)
-    {
-        return Err(image_input_error());
+    if robot_image::is_image(obj) {
+        let d = robot_image::detect_arg(obj.py(), obj, "image")?;
+        return Ok(d.ellipse.conic);
     }
     Ok(matrix_of(convert::matrix3(obj, name)?))
 }
@@ -276,12 +285,13 @@ impl PyCalibration {
         Ok(out)
     }
 
-    /// Locate the robot from its rim ellipse (an :class:`Ellipse` or a (3, 3) conic):
-    /// its rim centre ``(X_mm, Y_mm)`` in the calibration's world frame.
+    /// Locate the robot from an image of it (numpy array or file path, as :func:`detect`) or
+    /// its rim ellipse (an :class:`Ellipse` or a (3, 3) conic): its rim centre
+    /// ``(X_mm, Y_mm)`` in the calibration's world frame.
     ///
     /// Raises:
     ///     DegenerateError: the conic is not the image of a circle in front of the camera.
-    ///     InvalidInputError: an image was given (needs the robot detector).
+    ///     NotDetectedError: no robot found in the image.
     fn locate(&self, image_or_ellipse: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
         let c = conic_arg(image_or_ellipse, "image_or_ellipse")?;
         let l = self.inner.locate_conic(&c).map_err(to_py_err)?;
@@ -307,14 +317,16 @@ impl PyCalibration {
 /// on, checked against the known displacement between positions 1 and 2).
 ///
 /// Arguments:
-///     images: images of the robot (needs the detector; not available in this build).
+///     images: images of the robot, one per position, in order: numpy arrays (H, W) or
+///         (H, W, 3) of uint8/uint16, or file paths (see :func:`detect`).
 ///     ellipses: the rim ellipses, one per position, in order: :class:`Ellipse` objects or
 ///         (3, 3) conics.
 ///     displacement_mm: distance between positions 1 and 2 (None skips the scale check).
 ///     radius_mm: rim radius.
 ///     robot_height_mm: rim height above the floor.
 ///     focal_px: focal length.
-///     principal_point: ``(cx, cy)`` px; required with ``ellipses``.
+///     principal_point: ``(cx, cy)`` px; required with ``ellipses``; with images, None takes
+///         the images' centre ``((W − 1)/2, (H − 1)/2)`` and ``diagnostics`` says so.
 ///
 /// Returns:
 ///     RobotCalibration.
@@ -325,6 +337,7 @@ impl PyCalibration {
 ///     ScaleMismatchError: the measured displacement is not ``displacement_mm``.
 ///     AmbiguousError: two plane orientations fit almost equally well (add a position).
 ///     DegenerateError: two positions closer than a rim diameter.
+///     NotDetectedError: no robot found in one of the images.
 ///     InvalidInputError: bad or missing inputs.
 ///
 /// Example:
@@ -348,8 +361,36 @@ fn calibrate(
     focal_px: f64,
     principal_point: Option<(f64, f64)>,
 ) -> PyResult<PyCalibration> {
-    if images.is_some_and(|i| !i.is_none()) {
-        return Err(image_input_error());
+    if let Some(images) = images.filter(|i| !i.is_none()) {
+        if ellipses.is_some_and(|e| !e.is_none()) {
+            return Err(invalid("images", "give images or ellipses, not both"));
+        }
+        let detections = images
+            .try_iter()?
+            .enumerate()
+            .map(|(i, img)| {
+                robot_image::detect_arg(py, &img?, "images").map_err(|e| {
+                    let msg = format!("image {}: {}", i + 1, e.value(py));
+                    let ty = e.get_type(py);
+                    PyErr::from_type(ty, msg)
+                })
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let mut opts = CalibrationOptions::new(radius_mm);
+        opts.robot_height_mm = robot_height_mm;
+        opts.displacement_mm = displacement_mm;
+        let pp = principal_point.map(|(x, y)| [x, y]);
+        let cal = py
+            .detach(|| calibrate_from_detections(detections, focal_px, pp, &opts))
+            .map_err(to_py_err)?;
+        return Ok(PyCalibration {
+            inner: cal.calibration,
+            principal_point_source: if cal.principal_point_is_image_centre {
+                "image centre ((width - 1)/2, (height - 1)/2)"
+            } else {
+                "given"
+            },
+        });
     }
     let Some(ellipses) = ellipses.filter(|e| !e.is_none()) else {
         return Err(invalid("ellipses", "give the rim ellipses (or images)"));
@@ -514,6 +555,105 @@ impl PyVirtualMap {
 }
 
 /// Add the `robot` submodule to the module.
+/// Detect the cylindrical robot in an image and fit an ellipse to its top rim.
+///
+/// Grey level → Otsu's automatic threshold → morphological opening and closing → the largest
+/// blob → the bright top plate → sub-pixel rim points (where the grey profile along rays from
+/// the plate's centre crosses the local mid-level between plate and surroundings) → direct
+/// least-squares ellipse fit with one outlier pass. Never the silhouette.
+///
+/// Arguments:
+///     image: numpy array (H, W) grey, (H, W, 3) RGB or (H, W, 4) RGBA of uint8 or uint16, or
+///         a file path (PNG, JPEG, BMP, TIFF, TGA).
+///
+/// Returns:
+///     Ellipse of the rim (px, origin at the centre of the top-left pixel, v down), with
+///     ``residual`` the RMS distance of the rim points and ``num_points`` their number.
+///
+/// Raises:
+///     NotDetectedError: no plausible robot (an empty floor, two blobs of near-equal size, a
+///         robot cut by the image border).
+///     ImageError: the file cannot be read.
+///     InvalidInputError: an array of the wrong shape or type.
+///
+/// Example:
+///     >>> import numpy as np, homog.robot
+///     >>> v, u = np.mgrid[0:120, 0:160]
+///     >>> img = np.where((u - 80.0) ** 2 + (v - 60.0) ** 2 < 30.0 ** 2, 220, 40).astype(np.uint8)
+///     >>> e = homog.robot.detect(img)
+///     >>> [round(x) for x in e.center + e.axes], e.num_points > 100
+///     ([80, 60, 30, 30], True)
+#[pyfunction]
+fn detect(py: Python<'_>, image: &Bound<'_, PyAny>) -> PyResult<PyEllipse> {
+    let d = robot_image::detect_arg(py, image, "image")?;
+    Ok(PyEllipse::fitted(d.ellipse, d.num_points()))
+}
+
+/// Render a synthetic image of cylindrical robots on a checker floor, seen by a pinhole camera
+/// of known pose (to try :func:`detect` and :func:`calibrate`).
+///
+/// The world frame has Z up, the robots' top rims on Z = 0 and the floor at
+/// ``Z = -robot_height_mm``; the camera's optical centre is at ``(*camera_position_mm,
+/// camera_height_mm)``, tilted ``tilt_deg`` from the downward vertical, its optical axis at the
+/// azimuth ``pan_axis_deg`` (from +Y toward +X), rolled ``roll_deg``. The lighting varies across
+/// the image (``exposure`` times a gradient ``light_gradient`` across width and height), edges
+/// are 4×4 supersampled and Gaussian noise of ``noise_sigma`` grey levels is added (seeded).
+///
+/// Returns:
+///     ``(image, rims)``: a (H, W, 3) uint8 array and the true rim :class:`Ellipse` of each
+///     robot.
+///
+/// Example:
+///     >>> import homog.robot
+///     >>> img, rims = homog.robot.render(robots_mm=[(0, 0)], radius_mm=150, camera_height_mm=1500,
+///     ...                                tilt_deg=0, focal_px=500)
+///     >>> img.shape, [round(a) for a in rims[0].axes]
+///     ((480, 640, 3), [50, 50])
+#[pyfunction]
+#[pyo3(signature = (*, robots_mm, radius_mm, robot_height_mm=0.0, camera_height_mm, tilt_deg, pan_axis_deg=0.0, roll_deg=0.0, camera_position_mm=(0.0, 0.0), focal_px, principal_point=None, size=(640, 480), exposure=1.0, light_gradient=(0.35, 0.2), noise_sigma=2.0, seed=1))]
+#[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)] // pyo3 extracts owned values
+fn render(
+    py: Python<'_>,
+    robots_mm: Vec<(f64, f64)>,
+    radius_mm: f64,
+    robot_height_mm: f64,
+    camera_height_mm: f64,
+    tilt_deg: f64,
+    pan_axis_deg: f64,
+    roll_deg: f64,
+    camera_position_mm: (f64, f64),
+    focal_px: f64,
+    principal_point: Option<(f64, f64)>,
+    size: (u32, u32),
+    exposure: f64,
+    light_gradient: (f64, f64),
+    noise_sigma: f64,
+    seed: u64,
+) -> PyResult<(Bound<'_, numpy::PyArray3<u8>>, Vec<PyEllipse>)> {
+    let (img, rims) = robot_image::render(
+        py,
+        &robots_mm,
+        radius_mm,
+        robot_height_mm,
+        camera_height_mm,
+        tilt_deg,
+        pan_axis_deg,
+        roll_deg,
+        camera_position_mm,
+        focal_px,
+        principal_point,
+        size,
+        exposure,
+        light_gradient,
+        noise_sigma,
+        seed,
+    )?;
+    Ok((
+        numpy::PyArray3::from_owned_array(py, img),
+        rims.into_iter().map(|e| PyEllipse::fitted(e, 0)).collect(),
+    ))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     let sub = PyModule::new(py, "robot")?;
@@ -522,6 +662,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sub.add_class::<PyVirtualMap>()?;
     sub.add_function(wrap_pyfunction!(fit_ellipse, &sub)?)?;
     sub.add_function(wrap_pyfunction!(calibrate, &sub)?)?;
+    sub.add_function(wrap_pyfunction!(detect, &sub)?)?;
+    sub.add_function(wrap_pyfunction!(render, &sub)?)?;
     m.add_submodule(&sub)?;
     Ok(())
 }
