@@ -136,13 +136,16 @@ def render(
     tilt_deg: float,
     pan_axis_deg: float = 0.0,
     roll_deg: float = 0.0,
-    camera_position_mm: tuple[float, float] = (0.0, 0.0),
+    camera_position_mm: tuple[float, float] = ...,
     focal_px: float,
     principal_point: tuple[float, float] | None = None,
-    size: tuple[int, int] = (640, 480),
+    size: tuple[int, int] = ...,
     exposure: float = 1.0,
-    light_gradient: tuple[float, float] = (0.35, 0.2),
+    light_gradient: tuple[float, float] = ...,
     noise_sigma: float = 2.0,
     seed: int = 1,
 ) -> tuple[NDArray[np.uint8], list[Ellipse]]:
-    """A synthetic (H, W, 3) image of cylindrical robots and their true rim ellipses."""
+    """A synthetic (H, W, 3) image of cylindrical robots and their true rim ellipses.
+
+    Defaults: ``camera_position_mm=(0, 0)``, ``size=(640, 480)``, ``light_gradient=(0.35, 0.2)``.
+    """
