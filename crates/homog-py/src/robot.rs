@@ -59,8 +59,8 @@ fn rows_of(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
 /// Example:
 ///     >>> import math, homog.robot
 ///     >>> e = homog.robot.Ellipse((320.0, 240.0), (70.0, 120.0), 0.0)
-///     >>> e.axes, round(e.angle_deg, 9)
-///     ((120.0, 70.0), 90.0)
+///     >>> [round(v, 9) for v in e.axes], round(e.angle_deg, 9)
+///     ([120.0, 70.0], 90.0)
 #[pyclass(frozen, module = "homog.robot", name = "Ellipse", skip_from_py_object)]
 #[derive(Debug, Clone)]
 pub struct PyEllipse {
@@ -493,7 +493,7 @@ impl PyVirtualMap {
         name: &str,
         f: impl Fn(Point2) -> homog_core::Result<Point2>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        if let Ok((u, v)) = obj.extract::<(f64, f64)>() {
+        if let Ok([u, v]) = obj.extract::<[f64; 2]>() {
             let p = f(Point2::new(u, v)).map_err(to_py_err)?;
             return Ok((p.x, p.y).into_pyobject(py)?.into_any());
         }
