@@ -1,8 +1,8 @@
 //! Robot-calibration integration tests (ellipse fit, circle pose, camera, floor map, legacy).
 
 use homog_core::robot::{
-    calibrate_camera, fit_ellipse, CalibrationOptions, CameraPose, Ellipse, Intrinsics,
-    RobotCalibration, VirtualMap,
+    calibrate_camera, fit_ellipse, refine_calibration, CalibrationOptions, CameraPose, Ellipse,
+    Intrinsics, RobotCalibration, VirtualMap,
 };
 use homog_core::{Error, Homography, Point2};
 use nalgebra::{Matrix3, Vector3};
@@ -388,4 +388,43 @@ fn tv7_seed_chapter8_map_and_its_legacy_offset() {
             "{p:?} vs seed {ys}"
         );
     }
+}
+
+#[test]
+fn refinement_on_rim_points_lowers_the_residual_and_the_errors() {
+    let mut rng = Rng(0xD00D);
+    let (mut closed, mut refined) = (0.0, 0.0);
+    for case in [0usize, 2, 4, 7, 9, 11] {
+        let scene = seed_scene(case, 2000.0, 20.0, 8.0, 1.0, (310.0, 250.0));
+        let rims: Vec<Vec<Point2>> = scene
+            .conics()
+            .iter()
+            .map(|c| rim_points(&Ellipse::from_conic(c).unwrap(), 0.5, &mut rng))
+            .collect();
+        let conics: Vec<_> = rims.iter().map(|r| fit_ellipse(r).unwrap().conic).collect();
+        let cal = calibrate_camera(&conics, &scene.k, &scene.options()).unwrap();
+        let r = refine_calibration(&cal, &rims).unwrap();
+        assert!(r.rms_px <= r.initial_rms_px, "case {}", case + 1);
+        assert!(
+            r.rms_px > 0.3 && r.rms_px < 0.8,
+            "case {}: {}",
+            case + 1,
+            r.rms_px
+        );
+        let label = format!("refined case {}", case + 1);
+        closed += check_against_truth(&scene, &cal, &label).0;
+        refined += check_against_truth(&scene, &r.calibration, &label).0;
+    }
+    eprintln!("sum of relative height errors: closed form {closed:.2e}, refined {refined:.2e}");
+    assert!(
+        refined < closed,
+        "refined {refined} vs closed form {closed}"
+    );
+    // Mismatched inputs are refused.
+    let scene = seed_scene(0, 2000.0, 0.0, 0.0, 0.0, (320.0, 240.0));
+    let cal = calibrate_camera(&scene.conics(), &scene.k, &scene.options()).unwrap();
+    assert!(matches!(
+        refine_calibration(&cal, &[vec![Point2::origin(); 10]]),
+        Err(Error::LengthMismatch { .. })
+    ));
 }

@@ -37,6 +37,7 @@
 //!   2×2 block (so `pᵀCp < 0` inside the ellipse).
 
 pub mod camera;
+pub mod camera_refine;
 pub mod circle_pose;
 pub mod ellipse;
 pub mod floor_map;
@@ -44,6 +45,7 @@ pub mod legacy;
 pub mod locate;
 
 pub use camera::{calibrate_camera, CalibrationDiagnostics, CalibrationOptions, RobotCalibration};
+pub use camera_refine::{refine_calibration, CalibrationRefinement};
 pub use circle_pose::{circle_pose, CircleCandidate, CirclePose};
 pub use ellipse::{fit_ellipse, Ellipse};
 pub use floor_map::{MapDecomposition, VirtualMap};
