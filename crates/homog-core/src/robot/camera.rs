@@ -1,7 +1,7 @@
 //! The camera from m ≥ 2 images of a circle of known radius (the robot's top rim) at
 //! different positions on one horizontal plane.
 //!
-//! 1. [`circle_pose`] on each conic gives the plane distance `H_i` and two candidates
+//! 1. [`circle_pose()`] on each conic gives the plane distance `H_i` and two candidates
 //!    `(n_i±, c_i±)` (camera frame).
 //! 2. For each of the 2^m choices (m ≤ 10; beyond that the candidate of every circle nearest
 //!    to either candidate of circle 1), with `n̄` the mean normal:
@@ -236,7 +236,7 @@ fn choices(poses: &[CirclePose]) -> Vec<Vec<usize>> {
 /// world frame and the displacement W.
 ///
 /// Errors: [`Error::TooFewPoints`] for fewer than 2 conics; input errors; from
-/// [`circle_pose`]; [`Error::Degenerate`] for positions closer than one rim diameter;
+/// [`circle_pose()`]; [`Error::Degenerate`] for positions closer than one rim diameter;
 /// [`Error::Inconsistent`], [`Error::ScaleMismatch`] and [`Error::Ambiguous`] when the checks
 /// of `opts` fail.
 ///

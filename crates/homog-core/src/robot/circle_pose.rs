@@ -26,7 +26,7 @@ use crate::error::{Error, Result};
 /// coincide).
 pub const FRONTAL_TOLERANCE: f64 = 1e-9;
 
-/// One of the two solutions of [`circle_pose`], in camera coordinates (x right, y down, z
+/// One of the two solutions of [`circle_pose()`], in camera coordinates (x right, y down, z
 /// forward).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CircleCandidate {

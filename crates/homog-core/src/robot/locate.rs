@@ -4,7 +4,7 @@
 //! centre of robot position 1, +X toward position 2, Z up and `Y = Z × X` (seen from above, Y is
 //! X turned 90° counter-clockwise). So position 2 is at `(W, 0)`.
 //!
-//! * From the rim's conic: [`circle_pose`] gives two candidate centres; the one whose plane
+//! * From the rim's conic: [`circle_pose()`] gives two candidate centres; the one whose plane
 //!   normal is nearer the calibrated floor normal is taken, rescaled onto the calibrated plane
 //!   (`c ← c·H/(n·c)`) and expressed in the world frame (`X = R_wcᵀ·c + C`). This is exact for
 //!   a perfect conic: the image of a circle's centre is not the centre of its image ellipse.
@@ -35,7 +35,7 @@ impl RobotCalibration {
     }
 
     /// Locate the robot from its rim's image conic (see the module docs). Errors: those of
-    /// [`circle_pose`].
+    /// [`circle_pose()`].
     ///
     /// ```
     /// # use homog_core::robot::*;
