@@ -110,8 +110,10 @@ def test_error_classes() -> None:
         calibrate(ellipses=[e1, e1])
     with pytest.raises(homog.InvalidInputError, match="principal_point"):
         calibrate(principal_point=None)
-    with pytest.raises(homog.InvalidInputError, match="image input"):
+    with pytest.raises(homog.InvalidInputError, match="images or ellipses"):
         calibrate(images=["a.png", "b.png"])
+    with pytest.raises(homog.ImageError, match="a.png"):
+        calibrate(images=["a.png", "b.png"], ellipses=None)
     with pytest.raises(homog.InvalidInputError):
         calibrate(radius_mm=-1.0)
     with pytest.raises(homog.TooFewPointsError):
