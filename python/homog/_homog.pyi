@@ -17,13 +17,6 @@ from . import robot as robot
 __all__ = [
     "__version__",
     "robot",
-    "UnknownNameError",
-    "InvalidInputError",
-    "ImageError",
-    "NotDetectedError",
-    "InconsistentError",
-    "AmbiguousError",
-    "ScaleMismatchError",
     "HomogError",
     "DegenerateError",
     "NoConsensusError",
