@@ -6,11 +6,11 @@
 //! with the origin at the rim centre of robot position 1, +X toward position 2, Z up; tilt from
 //! the downward vertical, pan = heading of the image x-axis.
 
+use homog_core::robot::from_images::calibrate_from_detections;
 use homog_core::robot::{
     calibrate_camera, fit_ellipse as core_fit_ellipse, CalibrationOptions, Ellipse as CoreEllipse,
     Intrinsics, RobotCalibration as CoreCalibration, VirtualMap as CoreMap,
 };
-use homog_core::robot::from_images::calibrate_from_detections;
 use homog_core::{Error, Point2};
 use nalgebra::Matrix3;
 use numpy::PyArray2;
@@ -18,8 +18,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert;
-use crate::robot_image;
 use crate::errors::to_py_err;
+use crate::robot_image;
 
 fn invalid(what: &'static str, reason: impl Into<String>) -> PyErr {
     to_py_err(Error::InvalidInput {
@@ -27,7 +27,6 @@ fn invalid(what: &'static str, reason: impl Into<String>) -> PyErr {
         reason: reason.into(),
     })
 }
-
 
 fn matrix_of(rows: [[f64; 3]; 3]) -> Matrix3<f64> {
     Matrix3::from_fn(|r, c| rows[r][c])

@@ -25,8 +25,7 @@ fn invalid(what: &'static str, reason: impl Into<String>) -> PyErr {
 /// True when `obj` is something [`image_arg`] accepts as an image rather than an ellipse:
 /// a numpy array of 2 or 3 dimensions other than (3, 3), a `str` or an `os.PathLike`.
 pub fn is_image(obj: &Bound<'_, PyAny>) -> bool {
-    if obj.is_instance_of::<pyo3::types::PyString>() || obj.hasattr("__fspath__").unwrap_or(false)
-    {
+    if obj.is_instance_of::<pyo3::types::PyString>() || obj.hasattr("__fspath__").unwrap_or(false) {
         return true;
     }
     if let Ok(a) = obj.cast::<numpy::PyUntypedArray>() {
