@@ -18,7 +18,7 @@ fn main() {
         .get(3)
         .map_or(20, |s| s.parse().expect("problem count"));
     let opts = RobustOptions {
-        refine: args.get(4).map_or(true, |s| s != "norefine"),
+        refine: args.get(4).is_none_or(|s| s != "norefine"),
         ..Default::default()
     };
     let problems: Vec<Problem> = (0..count)

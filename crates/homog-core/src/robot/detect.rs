@@ -430,7 +430,7 @@ fn rim_crossing(
             let (a, b) = (prof[i], prof[i + 1]);
             if a >= mid && b < mid {
                 let x = i as f64 + f64::from((a - mid) / (a - b));
-                if best.map_or(true, |bx| (x - centre_i).abs() < (bx - centre_i).abs()) {
+                if best.is_none_or(|bx| (x - centre_i).abs() < (bx - centre_i).abs()) {
                     best = Some(x);
                 }
             }

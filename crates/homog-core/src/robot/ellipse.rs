@@ -304,7 +304,7 @@ pub fn fit_ellipse(points: &[Point2]) -> Result<Ellipse> {
             continue;
         }
         let cond = (4.0 * v[0] * v[2] - v[1] * v[1]) / norm2;
-        if cond > 0.0 && best.map_or(true, |(c, _)| cond > c) {
+        if cond > 0.0 && best.is_none_or(|(c, _)| cond > c) {
             best = Some((cond, v));
         }
     }

@@ -55,7 +55,7 @@ const SMALL_CONSENSUS: usize = 50;
 /// Inliers an LO refit uses at most (a multiple of the inlier arrays' padding, so the prefix
 /// needs no padding of its own).
 const LO_MAX_INLIERS: usize = 256;
-const _: () = assert!(LO_MAX_INLIERS % super::inliers::PAD == 0);
+const _: () = assert!(LO_MAX_INLIERS.is_multiple_of(super::inliers::PAD));
 
 /// Samples drawn from the current inliers to estimate how often an all-inlier sample passes.
 const PASS_RATE_SAMPLES: usize = 32;

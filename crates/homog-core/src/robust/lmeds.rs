@@ -124,7 +124,7 @@ pub(crate) fn search<Smp: Sampler>(
         iterations += 1;
         residuals(cfg.isa, &h, d, &mut scratch.r2_alt);
         let median = scorer.median_sq(&mut scratch.r2_alt);
-        if best.map_or(true, |(_, m)| median < m) {
+        if best.is_none_or(|(_, m)| median < m) {
             best = Some((h, median));
         }
     };
