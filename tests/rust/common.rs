@@ -7,7 +7,6 @@ pub fn data_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data")
 }
 
-
 pub fn pts(v: &serde_json::Value) -> Vec<Point2> {
     v.as_array()
         .unwrap()
