@@ -5,3 +5,9 @@
 //! Pitch coordinates are metres, origin at a corner, x along the touchline (0 … length), y along
 //! the goal line (0 … width). Image coordinates are pixels (origin at the centre of the top-left
 //! pixel, x right, y down). The calibration's `H` maps pitch → image.
+//!
+//! * [`model`] — [`Pitch`], its [`Marking`]s and named [`Landmark`]s.
+
+pub mod model;
+
+pub use model::{Landmark, Marking, Pitch, PitchMarking};
