@@ -151,19 +151,21 @@ pub fn draw_polyline(img: &mut RgbImage, pts: &[Point2], colour: Rgb<u8>, width_
     }
 }
 
-/// A filled disc of `radius_px` about `centre` (anti-aliased edge).
+/// A filled ellipse about `centre` with semi-axes `rx_px` (along x) and `ry_px` (along y),
+/// axis-aligned, anti-aliased edge.
 ///
 /// ```
-/// use homog_core::pitch::draw::draw_disc;
+/// use homog_core::pitch::draw::draw_ellipse;
 /// use homog_core::Point2;
 /// use image::{Rgb, RgbImage};
-/// let mut img = RgbImage::new(20, 20);
-/// draw_disc(&mut img, Point2::new(10.0, 10.0), 4.0, Rgb([0, 0, 255]));
-/// assert_eq!(img.get_pixel(10, 10).0, [0, 0, 255]);
-/// assert_eq!(img.get_pixel(10, 16).0, [0, 0, 0]);
+/// let mut img = RgbImage::new(20, 30);
+/// draw_ellipse(&mut img, Point2::new(10.0, 15.0), 3.0, 10.0, Rgb([9, 9, 200]));
+/// assert_eq!(img.get_pixel(10, 23).0, [9, 9, 200]);
+/// assert_eq!(img.get_pixel(16, 15).0, [0, 0, 0]);
 /// ```
-pub fn draw_disc(img: &mut RgbImage, centre: Point2, radius_px: f64, colour: Rgb<u8>) {
-    let r = radius_px.max(0.5);
+pub fn draw_ellipse(img: &mut RgbImage, centre: Point2, rx_px: f64, ry_px: f64, colour: Rgb<u8>) {
+    let (rx, ry) = (rx_px.max(0.5), ry_px.max(0.5));
+    let r = rx.max(ry);
     if !(centre.x.is_finite() && centre.y.is_finite())
         || centre.x < -r - CLIP_MARGIN
         || centre.y < -r - CLIP_MARGIN
@@ -176,10 +178,25 @@ pub fn draw_disc(img: &mut RgbImage, centre: Point2, radius_px: f64, colour: Rgb
     let poly: Vec<Point2> = (0..n)
         .map(|k| {
             let t = std::f64::consts::TAU * k as f64 / n as f64;
-            centre + nalgebra::Vector2::new(t.cos(), t.sin()) * r
+            Point2::new(centre.x + rx * t.cos(), centre.y + ry * t.sin())
         })
         .collect();
     fill_polygon(img, &poly, colour);
+}
+
+/// A filled disc of `radius_px` about `centre` (anti-aliased edge).
+///
+/// ```
+/// use homog_core::pitch::draw::draw_disc;
+/// use homog_core::Point2;
+/// use image::{Rgb, RgbImage};
+/// let mut img = RgbImage::new(20, 20);
+/// draw_disc(&mut img, Point2::new(10.0, 10.0), 4.0, Rgb([0, 0, 255]));
+/// assert_eq!(img.get_pixel(10, 10).0, [0, 0, 255]);
+/// assert_eq!(img.get_pixel(10, 16).0, [0, 0, 0]);
+/// ```
+pub fn draw_disc(img: &mut RgbImage, centre: Point2, radius_px: f64, colour: Rgb<u8>) {
+    draw_ellipse(img, centre, radius_px, radius_px, colour);
 }
 
 /// A ring (the outline of a disc) of `radius_px`, `width_px` wide.

@@ -14,3 +14,5 @@ pub use model::{Landmark, Marking, Pitch, PitchMarking};
 
 #[cfg(feature = "image")]
 pub mod draw;
+#[cfg(all(feature = "image", feature = "synth"))]
+pub mod render;
