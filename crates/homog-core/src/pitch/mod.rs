@@ -14,5 +14,7 @@ pub use model::{Landmark, Marking, Pitch, PitchMarking};
 
 #[cfg(feature = "image")]
 pub mod draw;
+#[cfg(feature = "image")]
+pub mod overlay;
 #[cfg(all(feature = "image", feature = "synth"))]
 pub mod render;
