@@ -13,6 +13,8 @@ pub mod model;
 pub use model::{Landmark, Marking, Pitch, PitchMarking};
 
 #[cfg(feature = "image")]
+pub mod birds_eye;
+#[cfg(feature = "image")]
 pub mod draw;
 #[cfg(feature = "image")]
 pub mod overlay;
