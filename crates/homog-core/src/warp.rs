@@ -17,12 +17,74 @@
 //! pixel costs one division and four taps per channel; it allocates nothing per pixel, works in
 //! cache-sized tiles, and runs bands of rows in parallel on rayon's pool.
 
-use image::{DynamicImage, ImageBuffer, Pixel};
+use std::path::Path;
+
+use image::{DynamicImage, ImageBuffer, ImageDecoder, ImageReader, Limits, Pixel};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::homography::Homography;
+
+/// Largest image accepted by [`read_image`], in pixels.
+pub const MAX_PIXELS: u64 = 100_000_000;
+/// Largest decoded image accepted by [`read_image`], in bytes.
+pub const MAX_BYTES: u64 = 1 << 30;
+/// Largest side accepted by [`read_image`], in pixels.
+const MAX_SIDE: u32 = 1 << 20;
+
+/// Read and decode an image file (PNG, JPEG, BMP, TIFF or TGA; the format is guessed from the
+/// content) within the decoding limits: at most [`MAX_PIXELS`] pixels and [`MAX_BYTES`]
+/// decoded bytes, checked from the header before anything is allocated.
+///
+/// Errors: [`Error::Image`] naming the file — it cannot be opened, is a directory, is not a
+/// known format, is truncated or corrupt, is empty (0 pixels) or breaks a limit.
+///
+/// ```
+/// use homog_core::{warp::read_image, Error};
+/// let dir = std::env::temp_dir().join("homog_read_image_doc");
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let path = dir.join("tiny.png");
+/// image::RgbImage::new(3, 2).save(&path).unwrap();
+/// assert_eq!(read_image(&path).unwrap().width(), 3);
+/// assert!(matches!(read_image(&dir.join("missing.png")), Err(Error::Image { .. })));
+/// ```
+pub fn read_image(path: &Path) -> Result<DynamicImage> {
+    let name = path.display().to_string();
+    let fail = |reason: String| Error::Image {
+        reason: format!("{name}: {reason}"),
+    };
+    if path.is_dir() {
+        return Err(fail("is a directory".into()));
+    }
+    let mut reader = ImageReader::open(path)
+        .map_err(|e| fail(e.to_string()))?
+        .with_guessed_format()
+        .map_err(|e| fail(e.to_string()))?;
+    let mut limits = Limits::default();
+    limits.max_image_width = Some(MAX_SIDE);
+    limits.max_image_height = Some(MAX_SIDE);
+    limits.max_alloc = Some(MAX_BYTES);
+    reader.limits(limits);
+    let decoder = reader.into_decoder().map_err(|e| fail(e.to_string()))?;
+    let (w, h) = decoder.dimensions();
+    let pixels = u64::from(w) * u64::from(h);
+    if pixels == 0 {
+        return Err(fail(format!("the image is empty ({w}x{h} pixels)")));
+    }
+    if pixels > MAX_PIXELS {
+        return Err(fail(format!(
+            "the image is {w}x{h} = {pixels} pixels, more than the limit of {MAX_PIXELS}"
+        )));
+    }
+    if decoder.total_bytes() > MAX_BYTES {
+        return Err(fail(format!(
+            "the decoded image would take {} bytes, more than the limit of {MAX_BYTES}",
+            decoder.total_bytes()
+        )));
+    }
+    DynamicImage::from_decoder(decoder).map_err(|e| fail(e.to_string()))
+}
 
 /// A channel sample type that [`warp_raw`] can interpolate (`u8`, `u16`, `f32`).
 pub trait Sample: Copy + Default + Send + Sync + 'static {

@@ -4,18 +4,14 @@ use std::borrow::Cow;
 use std::path::Path;
 
 use anyhow::{anyhow, bail, Context, Result};
-use image::{ColorType, DynamicImage, ImageDecoder, ImageFormat, ImageReader, Limits};
+use image::{ColorType, DynamicImage, ImageFormat};
 
 use crate::cmd::Status;
 use crate::config::WarpConfig;
 use crate::input::read_homography;
 
-/// Largest image (input or output) accepted, in pixels.
-pub const MAX_PIXELS: u64 = 100_000_000;
-/// Largest decoded image accepted, in bytes.
-pub const MAX_BYTES: u64 = 1 << 30;
-/// Largest side accepted, in pixels.
-const MAX_SIDE: u32 = 1 << 20;
+/// Largest image (input or output) accepted, in pixels; largest decoded image, in bytes.
+pub use homog_core::warp::{MAX_BYTES, MAX_PIXELS};
 
 /// Run `homog warp`.
 pub fn run(cfg: &WarpConfig) -> Result<Status> {
@@ -35,36 +31,10 @@ pub fn run(cfg: &WarpConfig) -> Result<Status> {
     Ok(Status::Success)
 }
 
-/// Decode an image (format guessed from its content) within [`MAX_PIXELS`] and [`MAX_BYTES`].
+/// Decode an image (format guessed from its content) within [`MAX_PIXELS`] and [`MAX_BYTES`]
+/// (`homog_core::warp::read_image`).
 pub fn load_image(path: &Path) -> Result<DynamicImage> {
-    let name = path.display().to_string();
-    if path.is_dir() {
-        bail!("{name}: is a directory");
-    }
-    let mut reader = ImageReader::open(path)
-        .with_context(|| name.clone())?
-        .with_guessed_format()
-        .with_context(|| name.clone())?;
-    let mut limits = Limits::default();
-    limits.max_image_width = Some(MAX_SIDE);
-    limits.max_image_height = Some(MAX_SIDE);
-    limits.max_alloc = Some(MAX_BYTES);
-    reader.limits(limits);
-    let decoder = reader.into_decoder().with_context(|| name.clone())?;
-    let (w, h) = decoder.dimensions();
-    let pixels = u64::from(w) * u64::from(h);
-    if pixels > MAX_PIXELS {
-        bail!(
-            "{name}: the image is {w}x{h} = {pixels} pixels, more than the limit of {MAX_PIXELS}"
-        );
-    }
-    if decoder.total_bytes() > MAX_BYTES {
-        bail!(
-            "{name}: the decoded image would take {} bytes, more than the limit of {MAX_BYTES}",
-            decoder.total_bytes()
-        );
-    }
-    DynamicImage::from_decoder(decoder).with_context(|| name.clone())
+    Ok(homog_core::warp::read_image(path)?)
 }
 
 /// The image in a colour type the format can store (JPEG: no alpha, 8 bits; BMP/TGA: 8 bits;

@@ -17,6 +17,8 @@ pub mod birds_eye;
 #[cfg(feature = "image")]
 pub mod draw;
 #[cfg(feature = "image")]
+mod ground;
+#[cfg(feature = "image")]
 pub mod overlay;
 #[cfg(all(feature = "image", feature = "synth"))]
 pub mod render;

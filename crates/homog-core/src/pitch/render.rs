@@ -19,14 +19,15 @@
 //! same image.
 
 use image::{Rgb, RgbImage};
-use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Vector3};
 #[cfg(feature = "rayon")]
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::pitch::draw::{draw_disc, draw_ellipse};
-use crate::pitch::{Marking, Pitch};
+use crate::pitch::ground::{image_scale_at, Band};
+use crate::pitch::Pitch;
 use crate::types::Point2;
 
 /// Width of a painted line on the ground (m); Law 1 allows at most 12 cm.
@@ -80,120 +81,6 @@ const PAINT: [f32; 3] = [236.0, 238.0, 232.0];
 const SKIN: Rgb<u8> = Rgb([214, 165, 120]);
 const BALL: Rgb<u8> = Rgb([248, 248, 244]);
 
-/// One marking as a band on the ground: its centre line and half-width (m), with a bounding
-/// box for a quick rejection.
-#[derive(Debug, Clone, Copy)]
-struct Band {
-    shape: Shape,
-    half_width: f64,
-    lo: Point2,
-    hi: Point2,
-}
-
-#[derive(Debug, Clone, Copy)]
-enum Shape {
-    Segment {
-        a: Point2,
-        b: Point2,
-    },
-    Arc {
-        c: Point2,
-        r: f64,
-        start: f64,
-        end: f64,
-    },
-}
-
-impl Band {
-    fn new(m: &Marking) -> Band {
-        let half = 0.5 * LINE_WIDTH_M;
-        let (shape, half_width, lo, hi) = match *m {
-            Marking::Segment { from, to } => (
-                Shape::Segment { a: from, b: to },
-                half,
-                Point2::new(from.x.min(to.x), from.y.min(to.y)),
-                Point2::new(from.x.max(to.x), from.y.max(to.y)),
-            ),
-            Marking::Spot { centre } => (
-                Shape::Segment {
-                    a: centre,
-                    b: centre,
-                },
-                SPOT_RADIUS_M,
-                centre,
-                centre,
-            ),
-            Marking::Arc {
-                centre,
-                radius,
-                start,
-                end,
-            } => (
-                Shape::Arc {
-                    c: centre,
-                    r: radius,
-                    start,
-                    end,
-                },
-                half,
-                Point2::new(centre.x - radius, centre.y - radius),
-                Point2::new(centre.x + radius, centre.y + radius),
-            ),
-        };
-        Band {
-            shape,
-            half_width,
-            lo,
-            hi,
-        }
-    }
-
-    /// Distance (m) from `p` to the band's centre line and the unit normal (the gradient of
-    /// that distance) at `p`.
-    fn distance(&self, p: Point2) -> (f64, Vector2<f64>) {
-        match self.shape {
-            Shape::Segment { a, b } => {
-                let d = b - a;
-                let l2 = d.norm_squared();
-                let t = if l2 > 0.0 {
-                    ((p - a).dot(&d) / l2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let q = p - (a + d * t);
-                let dist = q.norm();
-                let n = if dist > 1e-12 {
-                    q / dist
-                } else if l2 > 0.0 {
-                    Vector2::new(-d.y, d.x) / l2.sqrt()
-                } else {
-                    Vector2::new(1.0, 0.0)
-                };
-                (dist, n)
-            }
-            Shape::Arc { c, r, start, end } => {
-                let q = p - c;
-                let rho = q.norm();
-                let theta = start + (q.y.atan2(q.x) - start).rem_euclid(std::f64::consts::TAU);
-                if theta <= end && rho > 1e-12 {
-                    ((rho - r).abs(), q / rho * (rho - r).signum())
-                } else {
-                    let e0 = c + Vector2::new(start.cos(), start.sin()) * r;
-                    let e1 = c + Vector2::new(end.cos(), end.sin()) * r;
-                    let (d0, d1) = ((p - e0).norm(), (p - e1).norm());
-                    let (dist, e) = if d0 <= d1 { (d0, e0) } else { (d1, e1) };
-                    let n = if dist > 1e-12 {
-                        (p - e) / dist
-                    } else {
-                        Vector2::new(1.0, 0.0)
-                    };
-                    (dist, n)
-                }
-            }
-        }
-    }
-}
-
 /// Fraction of a pixel (a unit box across the band) covered by a band of half-width `half`
 /// whose centre is `dist` away, both in pixels.
 fn box_coverage(dist: f64, half: f64) -> f64 {
@@ -220,26 +107,6 @@ fn signed_inverse(h: &Homography, pitch: &Pitch) -> Result<Matrix3<f64>> {
     })?;
     let w = (m * Vector3::new(0.5 * pitch.length(), 0.5 * pitch.width(), 1.0)).z;
     Ok(if w < 0.0 { -inv } else { inv })
-}
-
-/// Pixels per metre on the ground at `p` in the least foreshortened direction: the largest
-/// singular value of the Jacobian of `H` at `p` (what a vertical metre at that depth roughly
-/// measures in the image of a camera without roll). `None` where `H` is singular there.
-pub(crate) fn image_scale_at(h: &Homography, p: Point2) -> Option<f64> {
-    let m = h.matrix();
-    let q = m * Vector3::new(p.x, p.y, 1.0);
-    if !(q.z.abs() > 1e-12) {
-        return None;
-    }
-    let (u, v) = (q.x / q.z, q.y / q.z);
-    let j = Matrix2::new(
-        (m[(0, 0)] - u * m[(2, 0)]) / q.z,
-        (m[(0, 1)] - u * m[(2, 1)]) / q.z,
-        (m[(1, 0)] - v * m[(2, 0)]) / q.z,
-        (m[(1, 1)] - v * m[(2, 1)]) / q.z,
-    );
-    let s = j.singular_values().max();
-    (s.is_finite() && s > 0.0).then_some(s)
 }
 
 /// Render a synthetic broadcast frame of `width × height` pixels: the pitch through
@@ -302,7 +169,7 @@ pub fn render_broadcast_frame(
     let bands: Vec<Band> = pitch
         .markings()
         .iter()
-        .map(|m| Band::new(&m.marking))
+        .map(|m| Band::new(&m.marking, 0.5 * LINE_WIDTH_M, SPOT_RADIUS_M))
         .collect();
     let ground = Ground {
         inv,
@@ -464,25 +331,6 @@ mod tests {
         assert_eq!(box_coverage(0.0, 0.25), 0.5);
         assert!((box_coverage(2.0, 2.0) - 0.5).abs() < 1e-12);
         assert_eq!(box_coverage(3.0, 2.0), 0.0);
-    }
-
-    #[test]
-    fn arc_distance_inside_and_beyond_the_ends() {
-        let b = Band::new(&Marking::Arc {
-            centre: Point2::new(0.0, 0.0),
-            radius: 10.0,
-            start: -0.5,
-            end: 0.5,
-        });
-        let (d, n) = b.distance(Point2::new(12.0, 0.0));
-        assert!((d - 2.0).abs() < 1e-12 && (n.x - 1.0).abs() < 1e-12);
-        let (d, _) = b.distance(Point2::new(-10.0, 0.0));
-        assert!(
-            (d - (Point2::new(-10.0, 0.0) - Point2::new(10.0 * 0.5f64.cos(), 10.0 * 0.5f64.sin()))
-                .norm())
-            .abs()
-                < 1e-9
-        );
     }
 
     #[test]
