@@ -22,3 +22,5 @@ mod ground;
 pub mod overlay;
 #[cfg(all(feature = "image", feature = "synth"))]
 pub mod render;
+#[cfg(feature = "image")]
+pub mod snap;

@@ -1,0 +1,609 @@
+//! Line snap (feature `image`): refine a clicked calibration against the painted lines
+//! visible in the frame.
+//!
+//! Clicks are noisy (σ ≈ 1 px) and few; the painted lines are long and everywhere. Given the
+//! clicked `H` (pitch metres → image pixels), [`snap_to_lines`]:
+//! 1. samples points `P` along every straight marking and every large arc (the centre circle,
+//!    the penalty arcs) about [`SnapOptions::spacing_px`] apart in the image, skipping the
+//!    parts within 1 m of a marking's ends and those whose search window would reach another
+//!    marking (intersections, the arc where it meets the penalty area) or leave the image;
+//! 2. at each `q = H·P` searches along the image normal `n` of the projected marking (± the
+//!    search radius, ½ px steps, bilinear) on the frame's *minimum channel* (white paint is
+//!    bright in all three, grass, shirts and skin are not) for the line's centre: the peak's
+//!    run above half its contrast over the profile's lower quartile, its centre the centroid
+//!    of the excess (sub-pixel). A peak whose contrast is below [`SnapOptions::min_contrast`],
+//!    that is wider than the marking's expected image width (12 cm through `H`) + 3 px, or
+//!    that touches the window's ends is no line point;
+//! 3. fits `H` to the pairs (`P`, found point `c = q + t·n`) with the core's Levenberg–Marquardt
+//!    refinement (Huber loss, 2 px), then repeats 2–3 from the new `H` with a window of
+//!    `4σ̂ + 1` px until the projected points move less than 0.01 px. A pair fixes only the
+//!    offset *across* its line (its along-line part is `H`'s own prediction), so the fixed
+//!    point of this iteration is the **point-to-line** fit: `Σ (nᵢᵀ(H·Pᵢ − cᵢ))²` minimal;
+//! 4. keeps the points whose normal residual is within 3 robust σ (MAD) and reports
+//!    `σ̂ = sqrt(Σ rᵢ² / (m − 8))` and the covariance of `vec(H)` (row-major, `h33 = 1`)
+//!    from the **point-to-line** residuals only — `σ̂² (JᵀJ)⁻¹` with `J` the Jacobian of the
+//!    normal residuals in the 8 free entries, inverted through the SVD of the column-scaled
+//!    `J` — so the along-line direction, which the lines do not measure, gets no false
+//!    precision. Lines of a single direction do not determine `H`: that is an
+//!    [`Error::Degenerate`].
+
+use image::RgbImage;
+use nalgebra::{DMatrix, Vector2};
+
+use crate::error::{Error, Result};
+use crate::homography::{Homography, Normalization};
+use crate::pitch::ground::{image_scale_at, jacobian_at, Band};
+use crate::pitch::overlay::pitch_centre;
+use crate::pitch::{Marking, Pitch};
+use crate::refine::{refine_homography, Loss, Matrix9, RefineOptions};
+use crate::types::Point2;
+
+/// Width of a painted line (m), for the expected image width of a line.
+const LINE_WIDTH_M: f64 = 0.12;
+/// Arcs smaller than this (the corner arcs, r = 1 m) are not used (m).
+const MIN_ARC_RADIUS_M: f64 = 5.0;
+/// Samples within this distance of a marking's ends are not used (m).
+const END_CLEARANCE_M: f64 = 1.0;
+
+/// Options of [`snap_to_lines`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SnapOptions {
+    /// Half-length of the first search along each normal (px); the clicked `H` must put the
+    /// markings within it. Default 8.
+    pub search_px: f64,
+    /// Spacing of the line points in the image (px). Default 6.
+    pub spacing_px: f64,
+    /// Smallest contrast of a line over the grass (grey levels of the minimum channel).
+    /// Default 30.
+    pub min_contrast: f64,
+    /// Most search-and-fit passes. Default 10.
+    pub max_passes: usize,
+}
+
+impl Default for SnapOptions {
+    fn default() -> Self {
+        SnapOptions {
+            search_px: 8.0,
+            spacing_px: 6.0,
+            min_contrast: 30.0,
+            max_passes: 10,
+        }
+    }
+}
+
+/// The result of [`snap_to_lines`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineSnap {
+    /// The snapped homography, pitch (m) → image (px), `h33 = 1`.
+    pub h: Homography,
+    /// Covariance of row-major `vec(H)` at `h33 = 1` (last row and column zero), from the
+    /// point-to-line residuals with the estimated noise [`LineSnap::sigma_px`].
+    pub covariance: Matrix9,
+    /// σ̂: the line points' normal-residual standard deviation (px), `sqrt(SSR / (m − 8))`.
+    pub sigma_px: f64,
+    /// RMS distance (px, across the line) of the line points found from the markings as the
+    /// initial `H` projects them.
+    pub before_rms_px: f64,
+    /// The same for the snapped `H` (the kept points).
+    pub after_rms_px: f64,
+    /// Line points kept.
+    pub points: usize,
+    /// Markings they lie on.
+    pub markings: usize,
+    /// Search-and-fit passes run.
+    pub passes: usize,
+}
+
+/// A point on a marking to look for.
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    /// The pitch point (m).
+    p: Point2,
+    /// The marking's unit tangent there (pitch).
+    tangent: Vector2<f64>,
+    /// Which marking.
+    marking: usize,
+}
+
+/// A line point found for a sample.
+#[derive(Debug, Clone, Copy)]
+struct Found {
+    sample: usize,
+    /// The image normal used (unit).
+    n: Vector2<f64>,
+    /// The line centre found (px).
+    c: Point2,
+    /// Its offset along `n` from the projected sample (px).
+    t: f64,
+}
+
+/// Refine `initial` (pitch → image) against the painted lines of `frame` (see the module docs
+/// for the method, the residuals and the covariance).
+///
+/// Errors: [`Error::InvalidInput`] for an empty frame or options out of range;
+/// [`Error::NotDetected`] when fewer than 12 line points are found (the markings are not where
+/// `initial` puts them, or not visible); [`Error::Degenerate`] when the lines found do not
+/// determine `H` (e.g. all parallel); errors of [`refine_homography`].
+///
+/// ```
+/// use homog_core::pitch::snap::{snap_to_lines, SnapOptions};
+/// use homog_core::pitch::Pitch;
+/// use homog_core::Homography;
+/// use image::{Rgb, RgbImage};
+/// // A top-down frame at 10 px/m with white markings drawn through the true map…
+/// let truth = Homography::from_rows([[10.0, 0.0, 20.0], [0.0, -10.0, 700.0], [0.0, 0.0, 1.0]]).unwrap();
+/// let mut frame = RgbImage::from_pixel(1100, 720, Rgb([50, 120, 50]));
+/// homog_core::pitch::overlay::draw_markings(&mut frame, &Pitch::default(), &truth, Rgb([240, 240, 240]), 2.0).unwrap();
+/// // …and a calibration 1.5 px off.
+/// let clicked = Homography::from_rows([[10.0, 0.0, 21.5], [0.0, -10.0, 699.0], [0.0, 0.0, 1.0]]).unwrap();
+/// let s = snap_to_lines(&frame, &Pitch::default(), &clicked, &SnapOptions::default()).unwrap();
+/// assert!(s.after_rms_px < 0.2 && s.before_rms_px > 1.0);
+/// let p = homog_core::Point2::new(30.0, 20.0);
+/// assert!((s.h.map(p) - truth.map(p)).norm() < 0.2);
+/// ```
+pub fn snap_to_lines(
+    frame: &RgbImage,
+    pitch: &Pitch,
+    initial: &Homography,
+    options: &SnapOptions,
+) -> Result<LineSnap> {
+    validate(frame, options)?;
+    let mut h = initial.normalized(Normalization::H33);
+    let samples = samples(frame, pitch, &h, options);
+    let mut before_rms_px = f64::NAN;
+    let mut sigma = options.search_px / 4.0;
+    let mut passes = 0;
+    for pass in 0..options.max_passes {
+        passes = pass + 1;
+        let radius = if pass == 0 {
+            options.search_px
+        } else {
+            (4.0 * sigma + 1.0).clamp(2.0, options.search_px)
+        };
+        let found = detect_all(frame, &h, &samples, radius, options.min_contrast);
+        check_count(found.len())?;
+        if pass == 0 {
+            before_rms_px = rms(found.iter().map(|f| f.t));
+        }
+        let src: Vec<Point2> = found.iter().map(|f| samples[f.sample].p).collect();
+        let dst: Vec<Point2> = found.iter().map(|f| f.c).collect();
+        let r = refine_homography(
+            &src,
+            &dst,
+            &h,
+            &RefineOptions {
+                loss: Loss::Huber(2.0),
+                ..RefineOptions::default()
+            },
+        )?;
+        let new_h = r.h.normalized(Normalization::H33);
+        let moved = src
+            .iter()
+            .map(|p| (new_h.map(*p) - h.map(*p)).norm())
+            .fold(0.0f64, f64::max);
+        h = new_h;
+        sigma = robust_sigma(found.iter().map(|f| f.t)).max(0.05);
+        if moved < 0.01 {
+            break;
+        }
+    }
+    // The final line points, at the converged H, and the point-to-line statistics.
+    let radius = (4.0 * sigma + 1.0).clamp(2.0, options.search_px);
+    let found = detect_all(frame, &h, &samples, radius, options.min_contrast);
+    let cut = (3.0 * robust_sigma(found.iter().map(|f| f.t))).max(0.25);
+    let kept: Vec<Found> = found.into_iter().filter(|f| f.t.abs() <= cut).collect();
+    check_count(kept.len())?;
+    let m = kept.len();
+    let ssr: f64 = kept.iter().map(|f| f.t * f.t).sum();
+    let sigma_px = (ssr / (m - 8) as f64).sqrt();
+    let covariance = line_covariance(&h, &samples, &kept, sigma_px)?;
+    let mut markings: Vec<usize> = kept.iter().map(|f| samples[f.sample].marking).collect();
+    markings.sort_unstable();
+    markings.dedup();
+    Ok(LineSnap {
+        h,
+        covariance,
+        sigma_px,
+        before_rms_px,
+        after_rms_px: rms(kept.iter().map(|f| f.t)),
+        points: m,
+        markings: markings.len(),
+        passes,
+    })
+}
+
+fn validate(frame: &RgbImage, o: &SnapOptions) -> Result<()> {
+    if frame.width() == 0 || frame.height() == 0 {
+        return Err(Error::InvalidInput {
+            what: "image",
+            reason: "the frame is empty (0 pixels)".into(),
+        });
+    }
+    let bad = |what: &'static str, reason: String| Err(Error::InvalidInput { what, reason });
+    if !(o.search_px >= 2.0 && o.search_px <= 64.0) {
+        return bad(
+            "search_px",
+            format!("must be 2 … 64 px, got {}", o.search_px),
+        );
+    }
+    if !(o.spacing_px >= 1.0 && o.spacing_px.is_finite()) {
+        return bad(
+            "spacing_px",
+            format!("must be ≥ 1 px, got {}", o.spacing_px),
+        );
+    }
+    if !(o.min_contrast > 0.0 && o.min_contrast < 255.0) {
+        return bad(
+            "min_contrast",
+            format!("must be in (0, 255) grey levels, got {}", o.min_contrast),
+        );
+    }
+    if o.max_passes == 0 {
+        return bad("max_passes", "must be at least 1".into());
+    }
+    Ok(())
+}
+
+fn check_count(n: usize) -> Result<()> {
+    if n < 12 {
+        return Err(Error::NotDetected {
+            reason: format!(
+                "only {n} painted-line points found near the projected markings (need 12): \
+                 the calibration is too far off, or the lines are not visible"
+            ),
+        });
+    }
+    Ok(())
+}
+
+fn rms(v: impl Iterator<Item = f64>) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in v {
+        s += x * x;
+        n += 1;
+    }
+    (s / n.max(1) as f64).sqrt()
+}
+
+/// 1.4826 × the median absolute value (the σ of a Gaussian sample, robust to outliers).
+fn robust_sigma(v: impl Iterator<Item = f64>) -> f64 {
+    let mut a: Vec<f64> = v.map(f64::abs).collect();
+    if a.is_empty() {
+        return 0.0;
+    }
+    let mid = a.len() / 2;
+    let (_, m, _) = a.select_nth_unstable_by(mid, f64::total_cmp);
+    1.4826 * *m
+}
+
+/// The line points to look for (see the module docs, step 1).
+fn samples(frame: &RgbImage, pitch: &Pitch, h: &Homography, o: &SnapOptions) -> Vec<Sample> {
+    let markings = pitch.markings();
+    let bands: Vec<Band> = markings
+        .iter()
+        .map(|m| Band::new(&m.marking, 0.5 * LINE_WIDTH_M, 0.11))
+        .collect();
+    let front = pitch_centre(pitch);
+    let w_of = |p: Point2| {
+        let m = h.matrix();
+        m[(2, 0)] * p.x + m[(2, 1)] * p.y + m[(2, 2)]
+    };
+    let front_sign = w_of(front).signum();
+    let margin = o.search_px + 2.0;
+    let (fw, fh) = (f64::from(frame.width()), f64::from(frame.height()));
+    let mut out = Vec::new();
+    for (k, pm) in markings.iter().enumerate() {
+        let (pts, ends): (Vec<Point2>, [Point2; 2]) = match pm.marking {
+            Marking::Segment { from, to } => match pm.marking.sample(0.25) {
+                Ok(p) => (p, [from, to]),
+                Err(_) => continue,
+            },
+            Marking::Arc {
+                centre,
+                radius,
+                start,
+                end,
+            } if radius >= MIN_ARC_RADIUS_M => match pm.marking.sample(0.25) {
+                Ok(p) => (
+                    p,
+                    [
+                        centre + Vector2::new(start.cos(), start.sin()) * radius,
+                        centre + Vector2::new(end.cos(), end.sin()) * radius,
+                    ],
+                ),
+                Err(_) => continue,
+            },
+            _ => continue,
+        };
+        let mut last: Option<Point2> = None;
+        for p in pts {
+            if (p - ends[0]).norm() < END_CLEARANCE_M || (p - ends[1]).norm() < END_CLEARANCE_M {
+                continue;
+            }
+            if w_of(p).signum() != front_sign {
+                continue;
+            }
+            let Some(q) = h.try_map(p) else { continue };
+            if q.x < margin || q.y < margin || q.x > fw - 1.0 - margin || q.y > fh - 1.0 - margin {
+                continue;
+            }
+            if last.is_some_and(|l| (q - l).norm() < o.spacing_px) {
+                continue;
+            }
+            let Some(scale) = image_scale_at(h, p) else {
+                continue;
+            };
+            let near_other = bands
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != k)
+                .any(|(_, b)| b.distance(p).0 * scale < o.search_px + 3.0);
+            if near_other {
+                continue;
+            }
+            let tangent = match pm.marking {
+                Marking::Segment { from, to } => (to - from).normalize(),
+                Marking::Arc { centre, .. } => {
+                    let r = p - centre;
+                    Vector2::new(-r.y, r.x).normalize()
+                }
+                Marking::Spot { .. } => continue,
+            };
+            last = Some(q);
+            out.push(Sample {
+                p,
+                tangent,
+                marking: k,
+            });
+        }
+    }
+    out
+}
+
+/// Look for every sample's line centre around its projection by `h` (steps 2 of the module
+/// docs).
+fn detect_all(
+    frame: &RgbImage,
+    h: &Homography,
+    samples: &[Sample],
+    radius: f64,
+    min_contrast: f64,
+) -> Vec<Found> {
+    let mut out = Vec::with_capacity(samples.len());
+    for (i, s) in samples.iter().enumerate() {
+        let (Some(q), Some(j)) = (h.try_map(s.p), jacobian_at(h, s.p)) else {
+            continue;
+        };
+        let t_img = j * s.tangent;
+        let len = t_img.norm();
+        if !(len > 1e-9) {
+            continue;
+        }
+        let n = Vector2::new(-t_img.y, t_img.x) / len;
+        let normal_pitch = Vector2::new(-s.tangent.y, s.tangent.x);
+        let expected_px = LINE_WIDTH_M * n.dot(&(j * normal_pitch)).abs();
+        if let Some(t) = line_centre(frame, q, n, radius, expected_px + 3.0, min_contrast) {
+            out.push(Found {
+                sample: i,
+                n,
+                c: q + n * t,
+                t,
+            });
+        }
+    }
+    out
+}
+
+/// The minimum of the three channels at `(x, y)`, bilinear; `None` outside the frame.
+fn min_channel(frame: &RgbImage, x: f64, y: f64) -> Option<f64> {
+    let (w, h) = (frame.width(), frame.height());
+    if !(x >= 0.0 && y >= 0.0 && x < f64::from(w - 1) && y < f64::from(h - 1)) {
+        return None;
+    }
+    let (x0, y0) = (x as u32, y as u32);
+    let (fx, fy) = (x - f64::from(x0), y - f64::from(y0));
+    let v = |xx: u32, yy: u32| {
+        let p = frame.get_pixel(xx, yy).0;
+        f64::from(p[0].min(p[1]).min(p[2]))
+    };
+    let top = v(x0, y0) * (1.0 - fx) + v(x0 + 1, y0) * fx;
+    let bottom = v(x0, y0 + 1) * (1.0 - fx) + v(x0 + 1, y0 + 1) * fx;
+    Some(top * (1.0 - fy) + bottom * fy)
+}
+
+/// The offset (px along `n` from `q`) of a bright line's centre within `± radius`, or `None`
+/// when the profile holds no clean line (see the module docs, step 2).
+fn line_centre(
+    frame: &RgbImage,
+    q: Point2,
+    n: Vector2<f64>,
+    radius: f64,
+    max_width_px: f64,
+    min_contrast: f64,
+) -> Option<f64> {
+    const STEP: f64 = 0.5;
+    let k = (radius / STEP).ceil() as i32;
+    let mut prof = Vec::with_capacity((2 * k + 1) as usize);
+    for i in -k..=k {
+        let p = q + n * (f64::from(i) * STEP);
+        prof.push(min_channel(frame, p.x, p.y)?);
+    }
+    let mut sorted = prof.clone();
+    sorted.sort_by(f64::total_cmp);
+    let background = sorted[sorted.len() / 4];
+    let (imax, vmax) = prof
+        .iter()
+        .copied()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    let contrast = vmax - background;
+    if contrast < min_contrast {
+        return None;
+    }
+    let half = background + 0.5 * contrast;
+    let (mut a, mut b) = (imax, imax);
+    while a > 0 && prof[a - 1] > half {
+        a -= 1;
+    }
+    while b + 1 < prof.len() && prof[b + 1] > half {
+        b += 1;
+    }
+    if a == 0 || b + 1 == prof.len() {
+        return None;
+    }
+    if (b - a + 1) as f64 * STEP > max_width_px {
+        return None;
+    }
+    let (mut sw, mut st) = (0.0, 0.0);
+    for (i, v) in prof.iter().enumerate().take(b + 1).skip(a) {
+        let wgt = v - half;
+        sw += wgt;
+        st += wgt * ((i as f64 - f64::from(k)) * STEP);
+    }
+    (sw > 0.0).then(|| st / sw)
+}
+
+/// `σ² (JᵀJ)⁻¹` of the point-to-line residuals in the 8 free entries of `H` (`h33 = 1`),
+/// through the SVD of the column-scaled `J`; embedded in the 9×9 of `vec(H)`.
+fn line_covariance(
+    h: &Homography,
+    samples: &[Sample],
+    kept: &[Found],
+    sigma: f64,
+) -> Result<Matrix9> {
+    let m = h.matrix();
+    let mut j = DMatrix::<f64>::zeros(kept.len(), 8);
+    for (row, f) in kept.iter().enumerate() {
+        let p = samples[f.sample].p;
+        let pv = [p.x, p.y, 1.0];
+        let q2 = m[(2, 0)] * p.x + m[(2, 1)] * p.y + m[(2, 2)];
+        let u = (m[(0, 0)] * p.x + m[(0, 1)] * p.y + m[(0, 2)]) / q2;
+        let v = (m[(1, 0)] * p.x + m[(1, 1)] * p.y + m[(1, 2)]) / q2;
+        for c in 0..3 {
+            j[(row, c)] = f.n.x * pv[c] / q2;
+            j[(row, 3 + c)] = f.n.y * pv[c] / q2;
+        }
+        for c in 0..2 {
+            j[(row, 6 + c)] = -(f.n.x * u + f.n.y * v) * pv[c] / q2;
+        }
+    }
+    let scale: Vec<f64> = (0..8).map(|c| j.column(c).norm().max(1e-300)).collect();
+    for c in 0..8 {
+        let s = scale[c];
+        j.column_mut(c).iter_mut().for_each(|x| *x /= s);
+    }
+    let svd = j.svd(false, true);
+    let v_t = svd.v_t.ok_or(Error::Numerical {
+        stage: "line snap: SVD of the line Jacobian",
+    })?;
+    let sv = &svd.singular_values;
+    let (smax, smin) = (sv.max(), sv.min());
+    if !(smin > 1e-7 * smax) {
+        return Err(Error::degenerate(
+            "the painted lines found do not determine the homography (too few directions, \
+             e.g. only parallel lines in view)",
+        ));
+    }
+    let mut cov = Matrix9::zeros();
+    for a in 0..8 {
+        for b in 0..8 {
+            let mut s = 0.0;
+            for k in 0..8 {
+                s += v_t[(k, a)] * v_t[(k, b)] / (sv[k] * sv[k]);
+            }
+            cov[(a, b)] = sigma * sigma * s / (scale[a] * scale[b]);
+        }
+    }
+    Ok(cov)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use image::Rgb;
+
+    #[test]
+    fn line_centre_is_sub_pixel() {
+        // A vertical line 3 px wide centred at x = 20.3 (box-filtered).
+        let frame = RgbImage::from_fn(40, 20, |x, _| {
+            let d = (f64::from(x) - 20.3).abs();
+            let cover = ((d + 0.5).min(1.5) - (d - 0.5).max(-1.5)).clamp(0.0, 1.0);
+            let v = (50.0 + 190.0 * cover) as u8;
+            Rgb([v, v, v])
+        });
+        let t = line_centre(
+            &frame,
+            Point2::new(18.0, 10.0),
+            Vector2::new(1.0, 0.0),
+            8.0,
+            6.0,
+            30.0,
+        )
+        .unwrap();
+        assert!((t - 2.3).abs() < 0.05, "{t}");
+        // Too wide for the expected width, or too faint: no line.
+        assert!(line_centre(
+            &frame,
+            Point2::new(18.0, 10.0),
+            Vector2::new(1.0, 0.0),
+            8.0,
+            2.0,
+            30.0
+        )
+        .is_none());
+        assert!(line_centre(
+            &frame,
+            Point2::new(18.0, 10.0),
+            Vector2::new(1.0, 0.0),
+            8.0,
+            6.0,
+            250.0
+        )
+        .is_none());
+    }
+
+    #[test]
+    fn bad_options_are_errors() {
+        let f = RgbImage::new(10, 10);
+        let p = Pitch::default();
+        let h = Homography::identity();
+        for o in [
+            SnapOptions {
+                search_px: 0.5,
+                ..SnapOptions::default()
+            },
+            SnapOptions {
+                spacing_px: f64::NAN,
+                ..SnapOptions::default()
+            },
+            SnapOptions {
+                min_contrast: 0.0,
+                ..SnapOptions::default()
+            },
+            SnapOptions {
+                max_passes: 0,
+                ..SnapOptions::default()
+            },
+        ] {
+            assert!(
+                matches!(
+                    snap_to_lines(&f, &p, &h, &o),
+                    Err(Error::InvalidInput { .. })
+                ),
+                "{o:?}"
+            );
+        }
+        assert!(matches!(
+            snap_to_lines(&RgbImage::new(0, 0), &p, &h, &SnapOptions::default()),
+            Err(Error::InvalidInput { .. })
+        ));
+        // A blank frame holds no lines.
+        let blank = RgbImage::from_pixel(400, 300, Rgb([50, 120, 50]));
+        let top =
+            Homography::from_rows([[4.0, 0.0, 0.0], [0.0, -4.0, 272.0], [0.0, 0.0, 1.0]]).unwrap();
+        assert!(matches!(
+            snap_to_lines(&blank, &p, &top, &SnapOptions::default()),
+            Err(Error::NotDetected { .. })
+        ));
+    }
+}
