@@ -7,7 +7,10 @@
 //! pixel, x right, y down). The calibration's `H` maps pitch → image.
 //!
 //! * [`model`] — [`Pitch`], its [`Marking`]s and named [`Landmark`]s.
+//! * `synth_camera` (feature `synth`) — seeded synthetic broadcast cameras with exact ground truth.
 
 pub mod model;
+#[cfg(feature = "synth")]
+pub mod synth_camera;
 
 pub use model::{Landmark, Marking, Pitch, PitchMarking};
