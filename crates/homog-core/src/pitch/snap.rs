@@ -56,7 +56,7 @@ pub struct SnapOptions {
     /// Smallest contrast of a line over the grass (grey levels of the minimum channel).
     /// Default 30.
     pub min_contrast: f64,
-    /// Most search-and-fit passes. Default 10.
+    /// Most search-and-fit passes. Default 60.
     pub max_passes: usize,
 }
 
@@ -66,7 +66,7 @@ impl Default for SnapOptions {
             search_px: 8.0,
             spacing_px: 6.0,
             min_contrast: 30.0,
-            max_passes: 10,
+            max_passes: 60,
         }
     }
 }
@@ -153,6 +153,7 @@ pub fn snap_to_lines(
     let mut before_rms_px = f64::NAN;
     let mut sigma = options.search_px / 4.0;
     let mut passes = 0;
+    let mut previous: Option<(nalgebra::Matrix3<f64>, f64)> = None;
     for pass in 0..options.max_passes {
         passes = pass + 1;
         let radius = if pass == 0 {
@@ -176,14 +177,35 @@ pub fn snap_to_lines(
                 ..RefineOptions::default()
             },
         )?;
-        let new_h = r.h.normalized(Normalization::H33);
+        let mut new_h = r.h.normalized(Normalization::H33);
         let moved = src
             .iter()
             .map(|p| (new_h.map(*p) - h.map(*p)).norm())
             .fold(0.0f64, f64::max);
-        h = new_h;
         sigma = robust_sigma(found.iter().map(|f| f.t)).max(0.05);
-        if moved < 0.01 {
+        // The pairs' along-line parts are the previous H's prediction, so the slow mode of the
+        // iteration shrinks geometrically, by the same ratio ρ each pass: once two successive
+        // steps point the same way, jump to the limit, `H + Δ·ρ/(1 − ρ)`.
+        let step = new_h.matrix() - h.matrix();
+        let mut rate = None;
+        if let Some((prev_step, prev_moved)) = previous {
+            let rho = moved / prev_moved;
+            let cos = step.dot(&prev_step) / (step.norm() * prev_step.norm()).max(1e-300);
+            if cos > 0.95 && rho > 0.3 && rho < 0.995 {
+                rate = Some(rho);
+            }
+        }
+        h = new_h;
+        previous = Some((step, moved));
+        if let Some(rho) = rate {
+            let jump = h.matrix() + step * (rho / (1.0 - rho)).min(50.0);
+            if let Ok(j) = Homography::from_matrix(jump) {
+                new_h = j;
+                h = new_h;
+                previous = None;
+            }
+        }
+        if moved < 0.002 && rate.map_or(true, |rho| moved * rho / (1.0 - rho) < 0.005) {
             break;
         }
     }
