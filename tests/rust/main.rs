@@ -4,6 +4,7 @@
 mod common;
 mod golden;
 mod pitch;
+mod pitch_pictures;
 mod props;
 mod ransac;
 mod real_data;
