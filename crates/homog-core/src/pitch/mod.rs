@@ -7,10 +7,21 @@
 //! pixel, x right, y down). The calibration's `H` maps pitch → image.
 //!
 //! * [`model`] — [`Pitch`], its [`Marking`]s and named [`Landmark`]s.
+//! * [`calibrate`] — [`calibrate_pitch`]: clicks → [`PitchCalibration`] (image ↔ pitch).
+//! * [`uncertainty`] — the covariance, [`Measurement`]s and the first-order / sampling rule.
+//! * [`offside`] — Law 11: [`PitchCalibration::offside`] → [`OffsideResult`].
 //! * `synth_camera` (feature `synth`) — seeded synthetic broadcast cameras with exact ground truth.
 
+pub mod calibrate;
 pub mod model;
+pub mod offside;
 #[cfg(feature = "synth")]
 pub mod synth_camera;
+pub mod uncertainty;
 
+pub use calibrate::{
+    calibrate_pitch, CalibrationMethod, CalibrationOptions, Click, PitchCalibration,
+};
 pub use model::{Landmark, Marking, Pitch, PitchMarking};
+pub use offside::{Attacking, LineDefinedBy, OffsideResult};
+pub use uncertainty::{Measurement, Position, UncertaintyMethod};
