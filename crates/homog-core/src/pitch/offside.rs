@@ -7,7 +7,8 @@
 //! **offside line** is the one of these nearest the attacked goal line: the second-last
 //! defender marked (with a single defender marked, that one — seed 000's two-player case), the
 //! ball (if given), and the halfway line; the **margin** is `s·(x_attacker − x_line)` in metres,
-//! positive beyond the line, and the verdict is offside iff the margin is > 0. The margin's 95 %
+//! positive beyond the line, and the verdict is offside iff the margin is > 0 (beyond
+//! [`LEVEL_TOLERANCE_M`]). The margin's 95 %
 //! interval comes from [`crate::pitch::uncertainty`] (the defining player is re-chosen in every
 //! Monte Carlo draw); `too_close_to_call` is set when it contains 0.
 
@@ -15,6 +16,10 @@ use crate::error::{Error, Result};
 use crate::pitch::calibrate::PitchCalibration;
 use crate::pitch::uncertainty::Measurement;
 use crate::types::Point2;
+
+/// Margins within this distance of 0 (m) are "level" (onside): a micrometre, far below any
+/// click's resolution, so that a level position computed in floating point is not offside.
+pub const LEVEL_TOLERANCE_M: f64 = 1e-6;
 
 /// Which goal line the attackers attack.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,7 +92,7 @@ impl LineDefinedBy {
 /// The verdict for one attacker.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OffsideResult {
-    /// In an offside position (margin > 0; level is onside).
+    /// In an offside position (margin > [`LEVEL_TOLERANCE_M`]; level is onside).
     pub offside: bool,
     /// The signed margin (m): positive = beyond the line (offside side), with std and interval.
     pub margin: Measurement,
@@ -188,7 +193,7 @@ impl PitchCalibration {
             Point2::new(line_x, pitch.width()),
         ])?;
         Ok(OffsideResult {
-            offside: margin.value > 0.0,
+            offside: margin.value > LEVEL_TOLERANCE_M,
             too_close_to_call: margin.ci95.0 <= 0.0 && margin.ci95.1 >= 0.0,
             margin,
             defined_by,

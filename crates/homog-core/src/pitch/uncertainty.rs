@@ -327,7 +327,7 @@ impl PitchCalibration {
                     .ok()
                     .map(|h| *h.matrix()),
             };
-            let Some(gi) = hm.and_then(|m| m.try_inverse()) else {
+            let Some(gi) = hm.and_then(nalgebra::Matrix::try_inverse) else {
                 continue;
             };
             let mut ok = true;
