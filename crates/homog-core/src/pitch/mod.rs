@@ -7,13 +7,28 @@
 //! pixel, x right, y down). The calibration's `H` maps pitch → image.
 //!
 //! * [`model`] — [`Pitch`], its [`Marking`]s and named [`Landmark`]s.
+//! * [`calibrate`] — [`calibrate_pitch`]: clicks → [`PitchCalibration`] (image ↔ pitch).
+//! * [`uncertainty`] — the covariance, [`Measurement`]s and the first-order / sampling rule.
+//! * [`offside`] — Law 11: [`PitchCalibration::offside`] → [`OffsideResult`].
 //! * `synth_camera` (feature `synth`) — seeded synthetic broadcast cameras with exact ground truth.
+//! * The pictures (feature `image`): `draw` (anti-aliased lines, discs, labels), `overlay` (the
+//!   calibration and the offside decision on the frame), `birds_eye` (the top-down view),
+//!   `render` (feature `synth` too: a synthetic broadcast frame) and `snap` (refining a clicked
+//!   calibration against the painted lines).
 
+pub mod calibrate;
 pub mod model;
+pub mod offside;
 #[cfg(feature = "synth")]
 pub mod synth_camera;
+pub mod uncertainty;
 
+pub use calibrate::{
+    calibrate_pitch, CalibrationMethod, CalibrationOptions, Click, PitchCalibration,
+};
 pub use model::{Landmark, Marking, Pitch, PitchMarking};
+pub use offside::{Attacking, LineDefinedBy, OffsideResult};
+pub use uncertainty::{Measurement, Position, UncertaintyMethod};
 
 #[cfg(feature = "image")]
 pub mod birds_eye;
