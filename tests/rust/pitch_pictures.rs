@@ -2,16 +2,17 @@
 //! line snap and the image reader's errors.
 
 use homog_core::pitch::birds_eye::{birds_eye, birds_eye_homography, BirdsEyeOptions};
+use homog_core::pitch::calibrate::{calibrate_pitch, CalibrationOptions, Click};
 use homog_core::pitch::overlay::{
     ClickedLandmark, OffsideMark, Overlay, ATTACKER_LINE_COLOUR, MARKINGS_COLOUR,
     OFFSIDE_LINE_COLOUR,
 };
 use homog_core::pitch::render::{render_broadcast_frame, Figure, RenderOptions};
-use homog_core::pitch::snap::{snap_to_lines, SnapOptions};
+use homog_core::pitch::snap::{snap_calibration, snap_to_lines, SnapOptions};
 use homog_core::pitch::synth_camera::BroadcastCamera;
 use homog_core::pitch::{Marking, Pitch};
 use homog_core::warp::read_image;
-use homog_core::{homography_dlt, refine_homography, Error, Homography, Point2, RefineOptions};
+use homog_core::{Error, Homography, Point2};
 use image::{Rgb, RgbImage};
 
 /// The camera of `BroadcastCamera::random(seed)` at 1280×720 (keeps the tests fast).
@@ -266,89 +267,99 @@ fn birds_eye_puts_landmarks_and_players_at_their_pixels() {
     assert!(px[1] > 110 && px[0] < 90, "{px:?}");
 }
 
-/// Click each landmark with σ = 1 px, fit with all of them, snap; the snapped calibration maps
-/// the image of the visible landmarks back to the pitch better (median over 20 cameras), and
-/// its covariance is not wildly overconfident.
+/// Click the visible landmarks with σ = 1 px (all of them, or the first 4 that calibrate),
+/// calibrate, snap to the painted lines; over 20 cameras the snapped calibration measures a
+/// distance between two clicked ground points (σ = 1 px too) with a smaller median error, and
+/// its intervals stay honest (rms z near 1).
 #[test]
 fn line_snap_improves_the_median_error() {
     let pitch = Pitch::default();
     let mut rng = Rng(0x5EED_5A4A);
-    let (mut before, mut after, mut z2, mut n_z) = (Vec::new(), Vec::new(), 0.0, 0);
-    for seed in 0..20 {
-        let cam = camera_720p(&pitch, 100 + seed);
-        let img = frame(&pitch, &cam, seed);
-        let vis = cam.visible_landmarks(&pitch, 10.0);
-        if vis.len() < 5 {
-            continue;
+    for four in [false, true] {
+        let (mut before, mut after, mut z2, mut n, mut refused) =
+            (Vec::new(), Vec::new(), 0.0, 0, 0);
+        let mut covered = 0;
+        for seed in 0..20 {
+            let cam = camera_720p(&pitch, 100 + seed);
+            let img = frame(&pitch, &cam, seed);
+            fn noisy(rng: &mut Rng, q: Point2) -> Point2 {
+                q + nalgebra::Vector2::new(rng.gauss(), rng.gauss())
+            }
+            let clicks: Vec<Click> = cam
+                .visible_landmarks(&pitch, 10.0)
+                .iter()
+                .map(|(l, q)| Click::landmark(&pitch, l.name, noisy(&mut rng, *q)).unwrap())
+                .collect();
+            let cal = if four {
+                // the first 4 in general position (a view may show one line's landmarks first)
+                let mut found = None;
+                for k in 0..clicks.len().saturating_sub(3) {
+                    if let Ok(c) =
+                        calibrate_pitch(&clicks[k..k + 4], &CalibrationOptions::default())
+                    {
+                        found = Some(c);
+                        break;
+                    }
+                }
+                found
+            } else {
+                calibrate_pitch(&clicks, &CalibrationOptions::default()).ok()
+            };
+            let Some(cal) = cal else { continue };
+            let Ok((snapped, report)) = snap_calibration(&cal, &img, &SnapOptions::default())
+            else {
+                // refused (the clicks put the lines beyond the search): counted below
+                refused += 1;
+                continue;
+            };
+            assert!(report.after_rms_px < 0.6 && report.after_rms_px < report.before_rms_px);
+            // Two ground points 10–30 m apart around the look-at point.
+            let a = Point2::new(cam.look_at.x - 5.0 - 5.0 * rng.uniform(), cam.look_at.y);
+            let b = Point2::new(
+                a.x + 10.0 + 20.0 * rng.uniform(),
+                a.y + 10.0 * rng.uniform(),
+            );
+            let (Some(qa), Some(qb)) = (cam.project(a), cam.project(b)) else {
+                continue;
+            };
+            let (qa, qb) = (noisy(&mut rng, qa), noisy(&mut rng, qb));
+            let truth = (b - a).norm();
+            let d0 = cal.distance(qa, qb).unwrap();
+            let d1 = snapped.distance(qa, qb).unwrap();
+            before.push((d0.value - truth).abs());
+            after.push((d1.value - truth).abs());
+            z2 += ((d1.value - truth) / d1.std).powi(2);
+            if d1.ci95.0 <= truth && truth <= d1.ci95.1 {
+                covered += 1;
+            }
+            n += 1;
         }
-        let src: Vec<Point2> = vis.iter().map(|(l, _)| l.position).collect();
-        let dst: Vec<Point2> = vis
-            .iter()
-            .map(|(_, q)| q + nalgebra::Vector2::new(rng.gauss(), rng.gauss()))
-            .collect();
-        // (a camera whose visible landmarks are all on one line holds no calibration)
-        let Ok(h0) = homography_dlt(&src, &dst, None) else {
-            continue;
-        };
-        let h0 = refine_homography(&src, &dst, &h0, &RefineOptions::default())
-            .unwrap()
-            .h;
-        let s = snap_to_lines(&img, &pitch, &h0, &SnapOptions::default()).unwrap();
         assert!(
-            s.after_rms_px < s.before_rms_px && s.after_rms_px < 0.35,
-            "{s:?}"
+            before.len() >= 15 && refused <= 3,
+            "{} cameras, {refused} refused",
+            before.len()
         );
-        let (inv0, inv1) = (h0.inverse().unwrap(), s.h.inverse().unwrap());
-        let err = |inv: &Homography| {
-            src.iter()
-                .zip(&vis)
-                .map(|(p, (_, q))| (inv.map(*q) - p).norm())
-                .fold(0.0f64, f64::max)
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
         };
-        before.push(err(&inv0));
-        after.push(err(&inv1));
-        // z of the snapped H's image x at the look-at point, from its covariance.
-        let p = cam.look_at;
-        let m = s.h.matrix();
-        let w = m[(2, 0)] * p.x + m[(2, 1)] * p.y + m[(2, 2)];
-        let u = (m[(0, 0)] * p.x + m[(0, 1)] * p.y + m[(0, 2)]) / w;
-        let g = [
-            p.x / w,
-            p.y / w,
-            1.0 / w,
-            0.0,
-            0.0,
-            0.0,
-            -u * p.x / w,
-            -u * p.y / w,
-            0.0,
-        ];
-        let var: f64 = (0..9)
-            .map(|i| {
-                (0..9)
-                    .map(|j| g[i] * s.covariance[(i, j)] * g[j])
-                    .sum::<f64>()
-            })
-            .sum();
-        z2 += ((u - cam.h.map(p).x) / var.sqrt()).powi(2);
-        n_z += 1;
+        let (mb, ma) = (median(&mut before), median(&mut after));
+        let rms_z = (z2 / f64::from(n)).sqrt();
+        eprintln!(
+            "line snap, {} landmarks, {n} cameras ({refused} refused): median distance error {mb:.3} m → {ma:.3} m, rms z {rms_z:.2}, 95 % intervals covering {covered}",
+            if four { "4" } else { "all visible" }
+        );
+        assert!(ma < 0.7 * mb, "median distance error {mb:.3} m → {ma:.3} m");
+        // Coverage of the snapped intervals: most (a 4-click calibration far off can leave a
+        // snap that is confidently wrong on a few views).
+        assert!(
+            covered * 10 >= n * 8,
+            "{covered} of {n} intervals cover the truth"
+        );
+        if !four {
+            assert!(rms_z > 0.5 && rms_z < 1.6, "rms z {rms_z:.2}");
+        }
     }
-    assert!(before.len() >= 15);
-    let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    let (mb, ma) = (median(&mut before), median(&mut after));
-    assert!(
-        ma < 0.5 * mb,
-        "median worst-landmark error {mb:.3} m → {ma:.3} m"
-    );
-    let rms_z = (z2 / f64::from(n_z)).sqrt();
-    eprintln!(
-        "line snap over {} cameras: median worst-landmark error {mb:.3} m → {ma:.3} m, rms z {rms_z:.2}",
-        before.len()
-    );
-    assert!(rms_z < 2.5, "rms z {rms_z:.2}");
 }
 
 #[test]

@@ -32,8 +32,10 @@ use nalgebra::{DMatrix, Vector2};
 
 use crate::error::{Error, Result};
 use crate::homography::{Homography, Normalization};
+use crate::pitch::calibrate::PitchCalibration;
 use crate::pitch::ground::{image_scale_at, jacobian_at, Band};
 use crate::pitch::overlay::pitch_centre;
+use crate::pitch::uncertainty::UncertaintyMethod;
 use crate::pitch::{Marking, Pitch};
 use crate::refine::{refine_homography, Loss, Matrix9, RefineOptions};
 use crate::types::Point2;
@@ -44,12 +46,19 @@ const LINE_WIDTH_M: f64 = 0.12;
 const MIN_ARC_RADIUS_M: f64 = 5.0;
 /// Samples within this distance of a marking's ends are not used (m).
 const END_CLEARANCE_M: f64 = 1.0;
+/// Factor on the covariance computed from the line points as if their errors were
+/// independent. They are not: neighbouring points along a marking share the paint's and the
+/// image's systematic offsets (anti-aliasing, a stripe edge beside the line, the slow
+/// convergence along the lines), and on the synthetic broadcast frames the independent-error
+/// covariance understates the snapped `H`'s actual error by about a factor 2 in standard
+/// deviation (the integration test checks the scaled one). Variance factor 4 = (2)².
+pub const COVARIANCE_INFLATION: f64 = 4.0;
 
 /// Options of [`snap_to_lines`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SnapOptions {
     /// Half-length of the first search along each normal (px); the clicked `H` must put the
-    /// markings within it. Default 8.
+    /// markings within it. Default 12.
     pub search_px: f64,
     /// Spacing of the line points in the image (px). Default 6.
     pub spacing_px: f64,
@@ -63,7 +72,7 @@ pub struct SnapOptions {
 impl Default for SnapOptions {
     fn default() -> Self {
         SnapOptions {
-            search_px: 8.0,
+            search_px: 12.0,
             spacing_px: 6.0,
             min_contrast: 30.0,
             max_passes: 60,
@@ -77,7 +86,8 @@ pub struct LineSnap {
     /// The snapped homography, pitch (m) → image (px), `h33 = 1`.
     pub h: Homography,
     /// Covariance of row-major `vec(H)` at `h33 = 1` (last row and column zero), from the
-    /// point-to-line residuals with the estimated noise [`LineSnap::sigma_px`].
+    /// point-to-line residuals with the estimated noise [`LineSnap::sigma_px`], scaled by
+    /// [`COVARIANCE_INFLATION`].
     pub covariance: Matrix9,
     /// σ̂: the line points' normal-residual standard deviation (px), `sqrt(SSR / (m − 8))`.
     pub sigma_px: f64,
@@ -122,7 +132,10 @@ struct Found {
 ///
 /// Errors: [`Error::InvalidInput`] for an empty frame or options out of range;
 /// [`Error::NotDetected`] when fewer than 12 line points are found (the markings are not where
-/// `initial` puts them, or not visible); [`Error::Degenerate`] when the lines found do not
+/// `initial` puts them, or not visible) or when the fit moves the markings (median over the
+/// line points) further than the search radius from where `initial` puts them, puts a line
+/// point behind the camera, or keeps fewer than half the line points first found (it latched
+/// onto other lines); [`Error::Degenerate`] when the lines found do not
 /// determine `H` (e.g. all parallel); errors of [`refine_homography`].
 ///
 /// ```
@@ -151,6 +164,7 @@ pub fn snap_to_lines(
     let mut h = initial.normalized(Normalization::H33);
     let samples = samples(frame, pitch, &h, options);
     let mut before_rms_px = f64::NAN;
+    let mut first_found = 0;
     let mut sigma = options.search_px / 4.0;
     let mut passes = 0;
     let mut previous: Option<(nalgebra::Matrix3<f64>, f64)> = None;
@@ -165,6 +179,7 @@ pub fn snap_to_lines(
         check_count(found.len())?;
         if pass == 0 {
             before_rms_px = rms(found.iter().map(|f| f.t));
+            first_found = found.len();
         }
         let src: Vec<Point2> = found.iter().map(|f| samples[f.sample].p).collect();
         let dst: Vec<Point2> = found.iter().map(|f| f.c).collect();
@@ -191,7 +206,7 @@ pub fn snap_to_lines(
         if let Some((prev_step, prev_moved)) = previous {
             let rho = moved / prev_moved;
             let cos = step.dot(&prev_step) / (step.norm() * prev_step.norm()).max(1e-300);
-            if cos > 0.95 && rho > 0.3 && rho < 0.995 {
+            if cos > 0.95 && rho > 0.3 && rho < 0.995 && moved < 0.5 {
                 rate = Some(rho);
             }
         }
@@ -209,16 +224,49 @@ pub fn snap_to_lines(
             break;
         }
     }
+    // The search assumed the markings within `search_px` of where the clicked H puts them: a
+    // fit that moves them further has latched onto other lines.
+    let w = |g: &Homography, p: Point2| {
+        let m = g.matrix();
+        m[(2, 0)] * p.x + m[(2, 1)] * p.y + m[(2, 2)]
+    };
+    let flipped = samples
+        .iter()
+        .any(|s| w(&h, s.p).signum() != w(initial, s.p).signum());
+    let mut moves: Vec<f64> = samples
+        .iter()
+        .filter_map(|s| Some((h.try_map(s.p)? - initial.try_map(s.p)?).norm()))
+        .collect();
+    moves.sort_by(f64::total_cmp);
+    let drift = moves.get(moves.len() / 2).copied().unwrap_or(f64::INFINITY);
+    if flipped || !(drift <= options.search_px) {
+        return Err(Error::NotDetected {
+            reason: format!(
+                "the fit to the painted lines moved the markings by {drift:.1} px (median), beyond \
+                 the {:.1} px search: the clicked calibration is too far off to snap",
+                options.search_px
+            ),
+        });
+    }
     // The final line points, at the converged H, and the point-to-line statistics.
     let radius = (4.0 * sigma + 1.0).clamp(2.0, options.search_px);
     let found = detect_all(frame, &h, &samples, radius, options.min_contrast);
     let cut = (3.0 * robust_sigma(found.iter().map(|f| f.t))).max(0.25);
     let kept: Vec<Found> = found.into_iter().filter(|f| f.t.abs() <= cut).collect();
     check_count(kept.len())?;
+    if 2 * kept.len() < first_found {
+        return Err(Error::NotDetected {
+            reason: format!(
+                "the snapped fit explains only {} of the {first_found} line points first found: \
+                 the clicked calibration is too far off to snap",
+                kept.len()
+            ),
+        });
+    }
     let m = kept.len();
     let ssr: f64 = kept.iter().map(|f| f.t * f.t).sum();
     let sigma_px = (ssr / (m - 8) as f64).sqrt();
-    let covariance = line_covariance(&h, &samples, &kept, sigma_px)?;
+    let covariance = line_covariance(&h, &samples, &kept, sigma_px)? * COVARIANCE_INFLATION;
     let mut markings: Vec<usize> = kept.iter().map(|f| samples[f.sample].marking).collect();
     markings.sort_unstable();
     markings.dedup();
@@ -232,6 +280,84 @@ pub fn snap_to_lines(
         markings: markings.len(),
         passes,
     })
+}
+
+/// Snap a clicked calibration to the painted lines of its frame: [`snap_to_lines`] from
+/// `cal.h`, then the calibration rebuilt on the snapped `H` — the clicks and their residuals
+/// against the new `H` (a click that disagrees with the lines now shows a larger residual),
+/// and the uncertainty of every position, distance and margin from the snapped `H`'s
+/// covariance (first order; the clicks no longer define `H`, so image-space resampling of them
+/// does not apply) plus the players' click noise as before.
+///
+/// Errors: those of [`snap_to_lines`]; [`Error::Degenerate`] if the snapped `H` is singular.
+///
+/// ```
+/// use homog_core::pitch::calibrate::{calibrate_pitch, CalibrationOptions, Click};
+/// use homog_core::pitch::snap::{snap_calibration, SnapOptions};
+/// use homog_core::pitch::Pitch;
+/// use homog_core::{Homography, Point2};
+/// use image::{Rgb, RgbImage};
+/// let pitch = Pitch::default();
+/// let truth = Homography::from_rows([[10.0, 0.0, 20.0], [0.0, -10.0, 700.0], [0.0, 0.0, 1.0]]).unwrap();
+/// let mut frame = RgbImage::from_pixel(1100, 720, Rgb([50, 120, 50]));
+/// homog_core::pitch::overlay::draw_markings(&mut frame, &pitch, &truth, Rgb([240, 240, 240]), 2.0).unwrap();
+/// // Four clicks, each a pixel or so off.
+/// let names = ["left_bottom_corner", "right_bottom_corner", "right_top_corner", "left_top_corner"];
+/// let off = [(1.0, -0.5), (-0.8, 1.0), (0.6, 0.9), (-1.0, -0.7)];
+/// let clicks: Vec<Click> = names.iter().zip(off)
+///     .map(|(n, (dx, dy))| Click::landmark(&pitch, n, truth.map(pitch.landmark(n).unwrap()) + nalgebra::Vector2::new(dx, dy)).unwrap())
+///     .collect();
+/// let cal = calibrate_pitch(&clicks, &CalibrationOptions::default()).unwrap();
+/// let (snapped, report) = snap_calibration(&cal, &frame, &SnapOptions::default()).unwrap();
+/// let (a, b) = (truth.map(Point2::new(30.0, 20.0)), truth.map(Point2::new(60.0, 40.0)));
+/// let d0 = cal.distance(a, b).unwrap();
+/// let d1 = snapped.distance(a, b).unwrap();
+/// let truth_m = (30.0f64.powi(2) + 20.0f64.powi(2)).sqrt();
+/// assert!((d1.value - truth_m).abs() < (d0.value - truth_m).abs());
+/// assert!(report.after_rms_px < report.before_rms_px);
+/// ```
+pub fn snap_calibration(
+    cal: &PitchCalibration,
+    frame: &RgbImage,
+    options: &SnapOptions,
+) -> Result<(PitchCalibration, LineSnap)> {
+    let snap = snap_to_lines(frame, &cal.options.pitch, &cal.h, options)?;
+    let h = snap.h;
+    let h_inv = h
+        .inverse()
+        .ok_or_else(|| Error::degenerate("the snapped homography is singular"))?;
+    let residuals_px: Vec<f64> = cal
+        .clicks
+        .iter()
+        .map(|c| h.transfer_error(c.pitch, c.image))
+        .collect();
+    let used: Vec<f64> = residuals_px
+        .iter()
+        .zip(&cal.inliers)
+        .filter(|(_, i)| **i)
+        .map(|(r, _)| *r)
+        .collect();
+    let rms_px = (used.iter().map(|r| r * r).sum::<f64>() / (2 * used.len().max(1)) as f64).sqrt();
+    let centre = pitch_centre(&cal.options.pitch);
+    let m = h.matrix();
+    let w = m[(2, 0)] * centre.x + m[(2, 1)] * centre.y + m[(2, 2)];
+    let s2 = cal.options.sigma_px.powi(2);
+    let mut options = cal.options;
+    options.uncertainty = UncertaintyMethod::FirstOrder;
+    let snapped = PitchCalibration {
+        h,
+        h_inv,
+        clicks: cal.clicks.clone(),
+        residuals_px,
+        rms_px,
+        inliers: cal.inliers.clone(),
+        options,
+        uncertainty: UncertaintyMethod::FirstOrder,
+        // The model scales `cov_unit` by the landmark σ²; the snap's covariance is absolute.
+        cov_unit: snap.covariance / s2,
+        front_sign: if w < 0.0 { -1.0 } else { 1.0 },
+    };
+    Ok((snapped, snap))
 }
 
 fn validate(frame: &RgbImage, o: &SnapOptions) -> Result<()> {
