@@ -15,6 +15,7 @@ mod cmd;
 mod config;
 mod input;
 mod output;
+mod scene;
 
 use std::io::{self, Write};
 use std::process::ExitCode;

@@ -1,24 +1,209 @@
 //! `homog offside SCENE.json` and `homog distance SCENE.json`: the tira-teima on a scene file.
+//! Parsing is `scene.rs`, numerics homog-core's `pitch` module; this file formats.
 
-use anyhow::{bail, Result};
+use std::io::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{anyhow, Context, Result};
 use clap::Args;
+use homog_core::pitch::{calibrate_pitch, Measurement, OffsideResult, PitchCalibration};
+use homog_core::Point2;
+use serde_json::{json, Value};
 
 use crate::cmd::Status;
+use crate::output::{stdout, write_json};
+use crate::scene::{read_scene, Scene};
+
+/// The scene file's documentation, shared by both commands' help.
+macro_rules! scene_doc {
+    () => {
+        "\
+Scene file (JSON):
+  {\"pitch\": {\"length\": 105, \"width\": 68} | \"seed000\",          (optional; default 105 × 68)
+   \"frame\": \"frame.png\",                                         (optional; for pictures)
+   \"clicks\": [{\"landmark\": \"centre_mark\", \"px\": [u, v]},        (≥ 4 landmark clicks, by
+              {\"pitch\": [x, y], \"px\": [u, v]}, …],               name or pitch metres)
+   \"sigma_px\": 1.0,               landmark click noise σ (px)
+   \"player_sigma_px\": null,       player/ball click noise (px; null = sigma_px)
+   \"method\": \"auto\" | \"robust\",   exact at 4, least squares + LM above; robust on request
+   \"uncertainty\": \"auto\" | \"first_order\" | \"sampled\",
+   \"attacking\": \"right\" | \"left\", right = towards x = length
+   \"attacker\": [u, v] (or \"attackers\": [[u, v], …]), \"defenders\": [[u, v], …],
+   \"ball\": [u, v] (optional),
+   \"distances\": [{\"name\": \"wall\", \"from\": [u, v], \"to\": [u, v]}]}
+Pixels: origin at the centre of the top-left pixel, x right, y down. Pitch: metres, origin at
+a corner, x along the touchline, y along the goal line. `homog pitch landmarks` lists the names.
+
+Output (JSON): \"calibration\" (\"H\" pitch → image, \"clicks\" with each residual_px, \"rms_px\",
+\"uncertainty\"), then \"verdicts\" (offside: offside, margin {value, std, ci95} in m, positive =
+beyond the line, too_close_to_call, defined_by, defining_defender, line_x, line_image) and
+\"distances\" (each value/std/ci95 in m). Exit code 1 when the clicks do not determine the view
+(collinear landmarks on the pitch, near-degenerate view), 2 for a bad scene file.
+
+"
+    };
+}
 
 /// `homog offside`.
 #[derive(Debug, Clone, Args)]
-pub struct OffsideArgs {}
+#[command(after_help = concat!("\
+Law 11: the offside line is the second-last defender marked (with one marked, that one), or
+the ball if it is nearer the goal line, or the halfway line (no offside in one's own half);
+level is onside.
+
+", scene_doc!(), "Examples:
+  homog offside scene.json
+  homog offside scene.json | jq .verdicts"))]
+pub struct OffsideArgs {
+    /// The scene file (JSON; see --help).
+    pub scene: PathBuf,
+}
 
 /// `homog distance`.
 #[derive(Debug, Clone, Args)]
-pub struct DistanceArgs {}
+#[command(after_help = concat!(scene_doc!(), "Examples:
+  homog distance scene.json
+  homog distance scene.json | jq .distances"))]
+pub struct DistanceArgs {
+    /// The scene file (JSON; see --help).
+    pub scene: PathBuf,
+}
+
+fn measurement(m: &Measurement) -> Value {
+    json!({"value": m.value, "std": m.std, "ci95": [m.ci95.0, m.ci95.1], "method": m.method.as_str()})
+}
+
+fn xy(p: Point2) -> Value {
+    json!([p.x, p.y])
+}
+
+fn calibrate(scene: &Scene) -> Result<PitchCalibration> {
+    calibrate_pitch(&scene.clicks, &scene.options)
+        .with_context(|| format!("{}: calibration", scene.name))
+}
+
+fn calibration_json(scene: &Scene, cal: &PitchCalibration) -> Value {
+    let clicks: Vec<Value> = cal
+        .clicks
+        .iter()
+        .zip(&cal.residuals_px)
+        .zip(&cal.inliers)
+        .map(|((c, r), inl)| {
+            json!({"landmark": c.name, "pitch": xy(c.pitch), "px": xy(c.image),
+                   "residual_px": r, "inlier": inl})
+        })
+        .collect();
+    let n = cal.inliers.iter().filter(|i| **i).count();
+    let method = match (scene.options.method, n) {
+        (homog_core::pitch::CalibrationMethod::Robust, _) => "robust",
+        (_, 4) => "exact",
+        _ => "least_squares",
+    };
+    json!({
+        "H": cal.h.to_rows(),
+        "normalization": cal.h.normalization().as_str(),
+        "method": method,
+        "num_clicks": cal.clicks.len(),
+        "rms_px": cal.rms_px,
+        "sigma_px": scene.options.sigma_px,
+        "player_sigma_px": cal.player_sigma_px(),
+        "uncertainty": cal.uncertainty.as_str(),
+        "clicks": clicks,
+    })
+}
+
+fn verdict_json(px: Point2, r: &OffsideResult) -> Value {
+    let defender = match r.defined_by {
+        homog_core::pitch::LineDefinedBy::Defender(i) => Some(i),
+        _ => None,
+    };
+    json!({
+        "attacker_px": xy(px),
+        "attacker": xy(r.attacker),
+        "offside": r.offside,
+        "margin": measurement(&r.margin),
+        "too_close_to_call": r.too_close_to_call,
+        "defined_by": r.defined_by.label(),
+        "defining_defender": defender,
+        "line_x": r.line_x,
+        "line_image": [xy(r.line_image[0]), xy(r.line_image[1])],
+    })
+}
+
+fn distances_json(scene: &Scene, cal: &PitchCalibration) -> Result<Vec<Value>> {
+    scene
+        .distances
+        .iter()
+        .map(|d| {
+            let m = cal
+                .distance(d.from, d.to)
+                .with_context(|| format!("{}: distance \"{}\"", scene.name, d.name))?;
+            let mut v = measurement(&m);
+            v["name"] = json!(d.name);
+            Ok(v)
+        })
+        .collect()
+}
 
 /// Run `homog offside`.
-pub fn run_offside(_args: &OffsideArgs) -> Result<Status> {
-    bail!("homog offside: not implemented yet")
+pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
+    let scene = read_scene(&args.scene)?;
+    let attacking = scene.attacking.ok_or_else(|| {
+        anyhow!(
+            "{}: missing key \"attacking\" (\"right\" or \"left\")",
+            scene.name
+        )
+    })?;
+    if scene.attackers.is_empty() {
+        return Err(anyhow!(
+            "{}: missing key \"attacker\" (or \"attackers\")",
+            scene.name
+        ));
+    }
+    if scene.defenders.is_empty() {
+        return Err(anyhow!(
+            "{}: missing key \"defenders\" (at least one)",
+            scene.name
+        ));
+    }
+    let cal = calibrate(&scene)?;
+    let verdicts = scene
+        .attackers
+        .iter()
+        .map(|a| {
+            cal.offside(*a, &scene.defenders, scene.ball, attacking)
+                .map(|r| verdict_json(*a, &r))
+                .with_context(|| format!("{}: offside", scene.name))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let out_json = json!({
+        "calibration": calibration_json(&scene, &cal),
+        "attacking": attacking.as_str(),
+        "verdicts": verdicts,
+        "distances": distances_json(&scene, &cal)?,
+    });
+    let mut out = stdout();
+    write_json(&mut out, &out_json)?;
+    out.flush()?;
+    Ok(Status::Success)
 }
 
 /// Run `homog distance`.
-pub fn run_distance(_args: &DistanceArgs) -> Result<Status> {
-    bail!("homog distance: not implemented yet")
+pub fn run_distance(args: &DistanceArgs) -> Result<Status> {
+    let scene = read_scene(&args.scene)?;
+    if scene.distances.is_empty() {
+        return Err(anyhow!(
+            "{}: missing key \"distances\" (at least one)",
+            scene.name
+        ));
+    }
+    let cal = calibrate(&scene)?;
+    let out_json = json!({
+        "calibration": calibration_json(&scene, &cal),
+        "distances": distances_json(&scene, &cal)?,
+    });
+    let mut out = stdout();
+    write_json(&mut out, &out_json)?;
+    out.flush()?;
+    Ok(Status::Success)
 }
