@@ -49,6 +49,12 @@ from ._homog import (
     normalize,
     project,
     refine_homography,
+    Pitch,
+    PitchCalibration,
+    Measurement,
+    GroundPosition,
+    OffsideResult,
+    calibrate_pitch,
 )
 
 __all__ = [
@@ -84,4 +90,10 @@ __all__ = [
     "normalize",
     "project",
     "refine_homography",
+    "Pitch",
+    "PitchCalibration",
+    "Measurement",
+    "GroundPosition",
+    "OffsideResult",
+    "calibrate_pitch",
 ]

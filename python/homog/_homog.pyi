@@ -36,6 +36,12 @@ __all__ = [
     "estimate_homography",
     "find_homography",
     "estimate_homography_batch",
+    "Pitch",
+    "PitchCalibration",
+    "Measurement",
+    "GroundPosition",
+    "OffsideResult",
+    "calibrate_pitch",
 ]
 
 __version__: str
@@ -330,3 +336,149 @@ def estimate_homography_batch(
 def _robust_option_defaults() -> dict[str, object]: ...
 
 _ROBUST_FIELD_NAMES: list[str]
+
+# ---------------------------------------------------------------- tira-teima (pitch)
+
+_Attacking = Literal["right", "left"]
+_CalibrationMethod = Literal["auto", "robust"]
+_UncertaintyName = Literal["auto", "first_order", "sampled"]
+
+@final
+class Pitch:
+    """A football pitch (IFAB Law 1), metres, origin at a corner, x along the touchline."""
+
+    def __new__(cls, length: float = 105.0, width: float = 68.0) -> Pitch: ...
+    @staticmethod
+    def preset(name: str) -> Pitch:
+        """``"standard"`` (105 × 68) or ``"seed000"`` (110 × 75)."""
+    @property
+    def length(self) -> float:
+        """Length (m, x)."""
+    @property
+    def width(self) -> float:
+        """Width (m, y)."""
+    @property
+    def landmarks(self) -> dict[str, tuple[float, float]]:
+        """Every named landmark: name → (x, y) in metres."""
+    def landmark(self, name: str) -> tuple[float, float]:
+        """One landmark's (x, y) in metres."""
+    def markings(self, spacing_m: float = 0.5) -> dict[str, NDArray[np.float64]]:
+        """Every marking as an (N, 2) polyline in metres."""
+
+@final
+class Measurement:
+    """A value with its standard deviation and 95 % interval."""
+
+    @property
+    def value(self) -> float:
+        """The estimate."""
+    @property
+    def std(self) -> float:
+        """Its standard deviation."""
+    @property
+    def ci95(self) -> tuple[float, float]:
+        """The 95 % interval (lo, hi)."""
+    @property
+    def method(self) -> Literal["first_order", "sampled"]:
+        """How the interval was computed."""
+
+@final
+class GroundPosition:
+    """A ground position (m) with its 2×2 covariance (m²)."""
+
+    @property
+    def xy(self) -> tuple[float, float]:
+        """(x, y) in metres."""
+    @property
+    def covariance(self) -> NDArray[np.float64]:
+        """(2, 2) covariance, m²."""
+
+@final
+class OffsideResult:
+    """The offside verdict for one attacker (IFAB Law 11)."""
+
+    @property
+    def offside(self) -> bool:
+        """In an offside position (level is onside)."""
+    @property
+    def margin(self) -> float:
+        """Signed margin in metres, positive = beyond the offside line."""
+    @property
+    def std(self) -> float:
+        """Standard deviation of the margin (m)."""
+    @property
+    def ci95(self) -> tuple[float, float]:
+        """95 % interval of the margin (m)."""
+    @property
+    def measurement(self) -> Measurement:
+        """The margin as a Measurement."""
+    @property
+    def too_close_to_call(self) -> bool:
+        """The margin's interval contains 0."""
+    @property
+    def line_x(self) -> float:
+        """The offside line's x (m)."""
+    @property
+    def defining_defender(self) -> int | None:
+        """Index of the defender defining the line (None: the ball or the halfway line)."""
+    @property
+    def defined_by(self) -> str:
+        """``"defender N"``, ``"ball"`` or ``"halfway_line"``."""
+    @property
+    def attacker(self) -> tuple[float, float]:
+        """The attacker's ground position (m)."""
+    @property
+    def line_image(self) -> NDArray[np.float64]:
+        """(2, 2) image end points of the offside line across the pitch (px)."""
+
+@final
+class PitchCalibration:
+    """A calibrated frame: H pitch (m) → image (px), residuals and uncertainty."""
+
+    @property
+    def H(self) -> NDArray[np.float64]:
+        """(3, 3) homography pitch → image."""
+    @property
+    def residuals_px(self) -> NDArray[np.float64]:
+        """(N,) reprojection residual of each click, px."""
+    @property
+    def rms_px(self) -> float:
+        """RMS of the used clicks' residual components, px."""
+    @property
+    def inliers(self) -> NDArray[np.bool_]:
+        """(N,) which clicks were used."""
+    @property
+    def uncertainty(self) -> Literal["first_order", "sampled"]:
+        """How this calibration's intervals are computed."""
+    @property
+    def pitch(self) -> Pitch:
+        """The pitch."""
+    def image_to_pitch(self, pts: ArrayLike) -> NDArray[np.float64]:
+        """(N, 2) px → (N, 2) m."""
+    def pitch_to_image(self, pts: ArrayLike) -> NDArray[np.float64]:
+        """(N, 2) m → (N, 2) px."""
+    def position(self, pt_px: ArrayLike) -> GroundPosition:
+        """Ground position under one pixel with its covariance."""
+    def distance(self, a_px: ArrayLike, b_px: ArrayLike) -> Measurement:
+        """Ground distance (m) between two pixels."""
+    def offside(
+        self,
+        attacker_px: ArrayLike,
+        defenders_px: ArrayLike,
+        ball_px: ArrayLike | None = None,
+        attacking: _Attacking = "right",
+    ) -> OffsideResult:
+        """Law 11 verdict with the margin's interval."""
+
+def calibrate_pitch(
+    image_points: ArrayLike,
+    pitch_points: ArrayLike | None = None,
+    landmarks: Sequence[str] | None = None,
+    pitch: Pitch | None = None,
+    sigma_px: float = 1.0,
+    player_sigma_px: float | None = None,
+    method: _CalibrationMethod = "auto",
+    uncertainty: _UncertaintyName = "auto",
+    samples: int = 400,
+    seed: int = 0,
+) -> PitchCalibration: ...
