@@ -22,7 +22,9 @@ use nalgebra::Vector3;
 
 use crate::error::{Error, Result};
 use crate::homography::Homography;
+use crate::pitch::calibrate::PitchCalibration;
 use crate::pitch::draw::{draw_cross, draw_disc, draw_label, draw_polyline, draw_ring, Anchor};
+use crate::pitch::offside::OffsideResult;
 use crate::pitch::{Marking, Pitch};
 use crate::types::Point2;
 
@@ -110,6 +112,72 @@ impl Overlay {
             offside: None,
             free_kick_circle: false,
         }
+    }
+
+    /// The overlay of a calibration: its pitch and `H`, and every click used with its residual.
+    ///
+    /// ```
+    /// use homog_core::pitch::calibrate::{calibrate_pitch, CalibrationOptions, Click};
+    /// use homog_core::pitch::overlay::Overlay;
+    /// use homog_core::{Homography, Point2};
+    /// let truth = Homography::from_rows([[10.0, 0.0, 20.0], [0.0, -10.0, 700.0], [0.0, 0.0, 1.0]]).unwrap();
+    /// let pts = [(0.0, 0.0), (105.0, 0.0), (105.0, 68.0), (0.0, 68.0)];
+    /// let clicks: Vec<Click> = pts.iter().map(|&(x, y)| Click::point(Point2::new(x, y), truth.map(Point2::new(x, y)))).collect();
+    /// let cal = calibrate_pitch(&clicks, &CalibrationOptions::default()).unwrap();
+    /// let o = Overlay::from_calibration(&cal);
+    /// assert_eq!(o.landmarks.len(), 4);
+    /// ```
+    pub fn from_calibration(cal: &PitchCalibration) -> Overlay {
+        let mut o = Overlay::new(cal.options.pitch, cal.h);
+        o.landmarks = cal
+            .clicks
+            .iter()
+            .zip(&cal.residuals_px)
+            .zip(&cal.inliers)
+            .filter(|(_, inl)| **inl)
+            .map(|((c, r), _)| ClickedLandmark {
+                name: c.label(),
+                pitch: c.pitch,
+                image: c.image,
+                residual_px: *r,
+            })
+            .collect();
+        o
+    }
+
+    /// Add an offside decision: the attacker, the defenders and the ball (clicked in the image,
+    /// mapped to the pitch with the calibration) and the verdict's lines and label.
+    ///
+    /// Errors: those of [`PitchCalibration::image_to_pitch`] (a click behind the camera).
+    pub fn add_offside(
+        &mut self,
+        cal: &PitchCalibration,
+        result: &OffsideResult,
+        defenders_px: &[Point2],
+        ball_px: Option<Point2>,
+    ) -> Result<()> {
+        self.attackers.push(result.attacker);
+        for d in defenders_px {
+            self.defenders.push(cal.image_to_pitch(*d)?);
+        }
+        if let Some(b) = ball_px {
+            self.ball = Some(cal.image_to_pitch(b)?);
+        }
+        let verdict = if result.too_close_to_call {
+            "TOO CLOSE TO CALL"
+        } else if result.offside {
+            "OFFSIDE"
+        } else {
+            "ONSIDE"
+        };
+        self.offside = Some(OffsideMark {
+            line_x: result.line_x,
+            attacker: result.attacker,
+            margin_m: result.margin.value,
+            ci95_m: result.margin.ci95,
+            verdict: verdict.into(),
+        });
+        Ok(())
     }
 
     /// Draw the overlay on `frame` (in place). Line widths and text sizes scale with the
