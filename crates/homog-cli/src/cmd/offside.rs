@@ -6,10 +6,15 @@ use std::path::PathBuf;
 
 use anyhow::{anyhow, Context, Result};
 use clap::Args;
+use homog_core::pitch::birds_eye::{birds_eye, BirdsEyeOptions};
+use homog_core::pitch::overlay::Overlay;
+use homog_core::pitch::snap::{snap_calibration, SnapOptions};
 use homog_core::pitch::{calibrate_pitch, Measurement, OffsideResult, PitchCalibration};
 use homog_core::Point2;
+use image::DynamicImage;
 use serde_json::{json, Value};
 
+use crate::cmd::warp::save_image;
 use crate::cmd::Status;
 use crate::output::{stdout, write_json};
 use crate::scene::{read_scene, Scene};
@@ -53,10 +58,26 @@ level is onside.
 
 ", scene_doc!(), "Examples:
   homog offside scene.json
-  homog offside scene.json | jq .verdicts"))]
+  homog offside scene.json | jq .verdicts
+  homog offside scene.json --draw overlay.png --birds-eye top.png
+  homog offside scene.json --snap --draw overlay.png"))]
 pub struct OffsideArgs {
     /// The scene file (JSON; see --help).
     pub scene: PathBuf,
+    /// Draw the calibration (markings as it sees them, clicked landmarks with residuals) and
+    /// the first attacker's offside lines, margin and interval on the scene's frame, and write
+    /// it to this image (format from the extension). Needs the scene's "frame".
+    #[arg(long, value_name = "OUT.png")]
+    pub draw: Option<PathBuf>,
+    /// Write the bird's-eye view (top-down pitch with the players, the ball and the offside
+    /// line; over the rectified frame when the scene has one, a plain diagram otherwise).
+    #[arg(long = "birds-eye", value_name = "OUT.png")]
+    pub birds_eye: Option<PathBuf>,
+    /// Refine the clicked calibration against the painted lines of the scene's frame before
+    /// judging (reported under "snap"; exit 1 when the lines are not found near the clicks'
+    /// projection). Needs the scene's "frame".
+    #[arg(long)]
+    pub snap: bool,
 }
 
 /// `homog distance`.
@@ -166,22 +187,71 @@ pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
             scene.name
         ));
     }
-    let cal = calibrate(&scene)?;
-    let verdicts = scene
+    let needs_frame = args.draw.is_some() || args.snap;
+    let frame = match (&scene.frame, needs_frame || args.birds_eye.is_some()) {
+        (Some(path), true) => Some(crate::cmd::warp::load_image(path)?.to_rgb8()),
+        (None, true) if needs_frame => {
+            return Err(anyhow!(
+                "{}: --draw and --snap need the scene's \"frame\" (the image the clicks are on)",
+                scene.name
+            ))
+        }
+        _ => None,
+    };
+    let mut cal = calibrate(&scene)?;
+    let mut snap_json = None;
+    if let (true, Some(f)) = (args.snap, &frame) {
+        let (snapped, report) = snap_calibration(&cal, f, &SnapOptions::default())
+            .with_context(|| format!("{}: line snap", scene.name))?;
+        snap_json = Some(json!({
+            "before_rms_px": report.before_rms_px,
+            "after_rms_px": report.after_rms_px,
+            "sigma_px": report.sigma_px,
+            "points": report.points,
+            "markings": report.markings,
+            "passes": report.passes,
+        }));
+        cal = snapped;
+    }
+    let results = scene
         .attackers
         .iter()
         .map(|a| {
             cal.offside(*a, &scene.defenders, scene.ball, attacking)
-                .map(|r| verdict_json(*a, &r))
                 .with_context(|| format!("{}: offside", scene.name))
         })
         .collect::<Result<Vec<_>>>()?;
-    let out_json = json!({
+    let verdicts: Vec<Value> = scene
+        .attackers
+        .iter()
+        .zip(&results)
+        .map(|(a, r)| verdict_json(*a, r))
+        .collect();
+    if args.draw.is_some() || args.birds_eye.is_some() {
+        let mut overlay = Overlay::from_calibration(&cal);
+        overlay.add_offside(&cal, &results[0], &scene.defenders, scene.ball)?;
+        for a in &scene.attackers[1..] {
+            overlay.attackers.push(cal.image_to_pitch(*a)?);
+        }
+        if let (Some(out), Some(f)) = (&args.draw, &frame) {
+            let mut drawn = f.clone();
+            overlay.draw(&mut drawn)?;
+            save_image(&DynamicImage::ImageRgb8(drawn), out)?;
+        }
+        if let Some(out) = &args.birds_eye {
+            let view = birds_eye(&overlay, frame.as_ref(), &BirdsEyeOptions::default())?;
+            save_image(&DynamicImage::ImageRgb8(view), out)?;
+        }
+    }
+    let mut out_json = json!({
         "calibration": calibration_json(&scene, &cal),
         "attacking": attacking.as_str(),
         "verdicts": verdicts,
         "distances": distances_json(&scene, &cal)?,
     });
+    if let Some(sj) = snap_json {
+        out_json["snap"] = sj;
+    }
     let mut out = stdout();
     write_json(&mut out, &out_json)?;
     out.flush()?;
