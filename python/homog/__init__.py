@@ -55,6 +55,10 @@ from ._homog import (
     GroundPosition,
     OffsideResult,
     calibrate_pitch,
+    draw_offside,
+    birds_eye,
+    snap_calibration,
+    render_broadcast_frame,
 )
 
 __all__ = [
@@ -96,4 +100,8 @@ __all__ = [
     "GroundPosition",
     "OffsideResult",
     "calibrate_pitch",
+    "draw_offside",
+    "birds_eye",
+    "snap_calibration",
+    "render_broadcast_frame",
 ]

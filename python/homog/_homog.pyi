@@ -7,6 +7,8 @@ Convention everywhere: ``x_dst ~ H · x_src``, H a row-major (3, 3) float64 arra
 from collections.abc import Iterable, Sequence
 from typing import Any, Literal, final
 
+import os
+
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
@@ -469,6 +471,34 @@ class PitchCalibration:
         attacking: _Attacking = "right",
     ) -> OffsideResult:
         """Law 11 verdict with the margin's interval."""
+    def draw_offside(
+        self,
+        frame: str | os.PathLike[str] | NDArray[np.uint8],
+        attacker_px: ArrayLike | None = None,
+        defenders_px: ArrayLike | None = None,
+        ball_px: ArrayLike | None = None,
+        attacking: _Attacking = "right",
+        free_kick_circle: bool = False,
+        path: str | os.PathLike[str] | None = None,
+    ) -> NDArray[np.uint8] | None:
+        """The overlay on the frame: (H, W, 3) uint8, or None when written to ``path``."""
+    def birds_eye(
+        self,
+        frame: str | os.PathLike[str] | NDArray[np.uint8] | None = None,
+        attacker_px: ArrayLike | None = None,
+        defenders_px: ArrayLike | None = None,
+        ball_px: ArrayLike | None = None,
+        attacking: _Attacking = "right",
+        free_kick_circle: bool = False,
+        scale_px_per_m: float = 8.0,
+        margin_m: float = 5.0,
+        path: str | os.PathLike[str] | None = None,
+    ) -> NDArray[np.uint8] | None:
+        """The top-down view: (H, W, 3) uint8, or None when written to ``path``."""
+    def snap(
+        self, frame: str | os.PathLike[str] | NDArray[np.uint8], search_px: float = 12.0
+    ) -> tuple[PitchCalibration, dict[str, float | int]]:
+        """The calibration refined against the frame's painted lines, and the fit's report."""
 
 def calibrate_pitch(
     image_points: ArrayLike,
@@ -482,3 +512,43 @@ def calibrate_pitch(
     samples: int = 400,
     seed: int = 0,
 ) -> PitchCalibration: ...
+
+def draw_offside(
+    calibration: PitchCalibration,
+    frame: str | os.PathLike[str] | NDArray[np.uint8],
+    attacker_px: ArrayLike | None = None,
+    defenders_px: ArrayLike | None = None,
+    ball_px: ArrayLike | None = None,
+    attacking: _Attacking = "right",
+    free_kick_circle: bool = False,
+    path: str | os.PathLike[str] | None = None,
+) -> NDArray[np.uint8] | None: ...
+def birds_eye(
+    calibration: PitchCalibration,
+    frame: str | os.PathLike[str] | NDArray[np.uint8] | None = None,
+    attacker_px: ArrayLike | None = None,
+    defenders_px: ArrayLike | None = None,
+    ball_px: ArrayLike | None = None,
+    attacking: _Attacking = "right",
+    free_kick_circle: bool = False,
+    scale_px_per_m: float = 8.0,
+    margin_m: float = 5.0,
+    path: str | os.PathLike[str] | None = None,
+) -> NDArray[np.uint8] | None: ...
+def snap_calibration(
+    calibration: PitchCalibration,
+    frame: str | os.PathLike[str] | NDArray[np.uint8],
+    search_px: float = 12.0,
+) -> tuple[PitchCalibration, dict[str, float | int]]: ...
+def render_broadcast_frame(
+    H: ArrayLike,
+    width: int,
+    height: int,
+    pitch: Pitch | None = None,
+    attackers: ArrayLike | None = None,
+    defenders: ArrayLike | None = None,
+    ball: ArrayLike | None = None,
+    noise: float = 4.0,
+    seed: int = 0,
+    path: str | os.PathLike[str] | None = None,
+) -> NDArray[np.uint8] | None: ...

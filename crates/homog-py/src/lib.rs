@@ -24,6 +24,7 @@ mod errors;
 mod homography;
 mod homography_class;
 mod names;
+mod pictures;
 mod pitch;
 mod refine;
 mod result;
@@ -43,6 +44,7 @@ fn _homog(m: &Bound<'_, PyModule>) -> PyResult<()> {
     result::register(m)?;
     robust::register(m)?;
     pitch::register(m)?;
+    pictures::register(m)?;
     robot::register(m)?;
     Ok(())
 }

@@ -50,7 +50,7 @@ fn point(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Point2> {
 ///     (35, 110.0)
 #[pyclass(frozen, eq, module = "homog", name = "Pitch", from_py_object)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PyPitch(homog_core::pitch::Pitch);
+pub struct PyPitch(pub(crate) homog_core::pitch::Pitch);
 
 #[pymethods]
 impl PyPitch {
@@ -309,7 +309,7 @@ impl OffsideResult {
 ///     (True, 'first_order')
 #[pyclass(frozen, module = "homog", skip_from_py_object)]
 #[derive(Debug, Clone)]
-pub struct PitchCalibration(homog_core::pitch::PitchCalibration);
+pub struct PitchCalibration(pub(crate) homog_core::pitch::PitchCalibration);
 
 #[pymethods]
 impl PitchCalibration {
@@ -395,6 +395,75 @@ impl PitchCalibration {
             .offside(a, &d, b, dir)
             .map(OffsideResult)
             .map_err(to_py_err)
+    }
+    /// The overlay on ``frame`` (see ``homog.draw_offside``).
+    #[pyo3(signature = (frame, attacker_px = None, defenders_px = None, ball_px = None,
+        attacking = "right", free_kick_circle = false, path = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn draw_offside<'py>(
+        &self,
+        py: Python<'py>,
+        frame: &Bound<'py, PyAny>,
+        attacker_px: Option<&Bound<'py, PyAny>>,
+        defenders_px: Option<&Bound<'py, PyAny>>,
+        ball_px: Option<&Bound<'py, PyAny>>,
+        attacking: &str,
+        free_kick_circle: bool,
+        path: Option<std::path::PathBuf>,
+    ) -> PyResult<Option<Bound<'py, numpy::PyArray3<u8>>>> {
+        crate::pictures::draw_offside(
+            py,
+            self,
+            frame,
+            attacker_px,
+            defenders_px,
+            ball_px,
+            attacking,
+            free_kick_circle,
+            path,
+        )
+    }
+    /// The bird's-eye view (see ``homog.birds_eye``).
+    #[pyo3(signature = (frame = None, attacker_px = None, defenders_px = None, ball_px = None,
+        attacking = "right", free_kick_circle = false, scale_px_per_m = 8.0, margin_m = 5.0,
+        path = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn birds_eye<'py>(
+        &self,
+        py: Python<'py>,
+        frame: Option<&Bound<'py, PyAny>>,
+        attacker_px: Option<&Bound<'py, PyAny>>,
+        defenders_px: Option<&Bound<'py, PyAny>>,
+        ball_px: Option<&Bound<'py, PyAny>>,
+        attacking: &str,
+        free_kick_circle: bool,
+        scale_px_per_m: f64,
+        margin_m: f64,
+        path: Option<std::path::PathBuf>,
+    ) -> PyResult<Option<Bound<'py, numpy::PyArray3<u8>>>> {
+        crate::pictures::birds_eye(
+            py,
+            self,
+            frame,
+            attacker_px,
+            defenders_px,
+            ball_px,
+            attacking,
+            free_kick_circle,
+            scale_px_per_m,
+            margin_m,
+            path,
+        )
+    }
+    /// Snap to the painted lines of ``frame`` (see ``homog.snap_calibration``).
+    #[pyo3(signature = (frame, search_px = 12.0))]
+    fn snap<'py>(
+        &self,
+        py: Python<'py>,
+        frame: &Bound<'py, PyAny>,
+        search_px: f64,
+    ) -> PyResult<(PitchCalibration, Bound<'py, pyo3::types::PyDict>)> {
+        crate::pictures::snap_calibration(py, self, frame, search_px)
     }
     fn __repr__(&self) -> String {
         format!(
