@@ -4,10 +4,9 @@ Convention everywhere: ``x_dst ~ H · x_src``, H a row-major (3, 3) float64 arra
 ``H[2, 2] == 1`` (unit Frobenius norm when h33 is ~0), points (N, 2) in pixels.
 """
 
+import os
 from collections.abc import Iterable, Sequence
 from typing import Any, Literal, final
-
-import os
 
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
