@@ -50,8 +50,8 @@ def test_render_is_a_deterministic_rgb_frame(scene):
     assert frame.shape == (720, 1280, 3) and frame.dtype == np.uint8
     again = homog.render_broadcast_frame(H, 1280, 720, attackers=[ATTACKER], defenders=DEFENDERS, seed=3)
     assert np.array_equal(frame, again)
-    # The halfway line's image is white-ish where it is a few pixels wide.
-    u, v = homog.project(H, [(52.5, 10.0)])[0]
+    # The penalty area front line (x = 88.5 m) is white-ish at its image.
+    u, v = homog.project(H, [(88.5, 25.0)])[0]
     assert frame[round(v), round(u)].min() > 150
 
 

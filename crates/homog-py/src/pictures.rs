@@ -134,6 +134,18 @@ fn single(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Point2> {
 ///
 /// Raises:
 ///     ImageError: the frame cannot be read, or the picture cannot be written.
+///
+/// Example:
+///     >>> import homog
+///     >>> H = [[10.0, 0.0, 20.0], [0.0, -10.0, 700.0], [0.0, 0.0, 1.0]]  # top-down, 10 px/m
+///     >>> names = ["left_bottom_corner", "right_bottom_corner", "right_top_corner", "left_top_corner"]
+///     >>> lm = homog.Pitch().landmarks
+///     >>> cal = homog.calibrate_pitch(homog.project(H, [lm[n] for n in names]), landmarks=names)
+///     >>> frame = homog.render_broadcast_frame(H, 1100, 720)
+///     >>> a, d = homog.project(H, [[90, 30], [88, 40]])
+///     >>> out = homog.draw_offside(cal, frame, a, [d])
+///     >>> out.shape, tuple(int(c) for c in out[600, 900])  # the offside line x = 88 m, red
+///     ((720, 1100, 3), (255, 40, 40))
 #[pyfunction]
 #[pyo3(signature = (calibration, frame, attacker_px = None, defenders_px = None, ball_px = None,
     attacking = "right", free_kick_circle = false, path = None))]
@@ -174,6 +186,16 @@ pub fn draw_offside<'py>(
 ///
 /// Returns:
 ///     The (H, W, 3) uint8 picture, or None when ``path`` is given.
+///
+/// Example:
+///     >>> import homog
+///     >>> H = [[10.0, 0.0, 20.0], [0.0, -10.0, 700.0], [0.0, 0.0, 1.0]]  # top-down, 10 px/m
+///     >>> names = ["left_bottom_corner", "right_bottom_corner", "right_top_corner", "left_top_corner"]
+///     >>> lm = homog.Pitch().landmarks
+///     >>> cal = homog.calibrate_pitch(homog.project(H, [lm[n] for n in names]), landmarks=names)
+///     >>> frame = homog.render_broadcast_frame(H, 1100, 720)
+///     >>> homog.birds_eye(cal, frame).shape
+///     (624, 920, 3)
 #[pyfunction]
 #[pyo3(signature = (calibration, frame = None, attacker_px = None, defenders_px = None,
     ball_px = None, attacking = "right", free_kick_circle = false, scale_px_per_m = 8.0,
@@ -231,6 +253,17 @@ pub fn birds_eye<'py>(
 /// Raises:
 ///     NotDetectedError: too few painted-line points near the projected markings, or a fit
 ///     that drifts beyond the search. DegenerateError: the lines found do not fix H.
+///
+/// Example:
+///     >>> import numpy as np, homog
+///     >>> H = [[10.0, 0.0, 20.0], [0.0, -10.0, 700.0], [0.0, 0.0, 1.0]]  # top-down, 10 px/m
+///     >>> names = ["left_bottom_corner", "right_bottom_corner", "right_top_corner", "left_top_corner"]
+///     >>> lm = homog.Pitch().landmarks
+///     >>> clicks = homog.project(H, [lm[n] for n in names]) + [[1.0, -0.5], [-0.8, 1.0], [0.6, 0.9], [-1.0, -0.7]]
+///     >>> cal = homog.calibrate_pitch(clicks, landmarks=names)
+///     >>> snapped, report = homog.snap_calibration(cal, homog.render_broadcast_frame(H, 1100, 720))
+///     >>> report["after_rms_px"] < 0.3 < report["before_rms_px"]
+///     True
 #[pyfunction]
 #[pyo3(signature = (calibration, frame, search_px = 12.0))]
 pub fn snap_calibration<'py>(
@@ -264,6 +297,13 @@ pub fn snap_calibration<'py>(
 ///
 /// Returns:
 ///     The (height, width, 3) uint8 frame, or None when ``path`` is given.
+///
+/// Example:
+///     >>> import homog
+///     >>> H = [[10.0, 0.0, 20.0], [0.0, -10.0, 700.0], [0.0, 0.0, 1.0]]  # top-down, 10 px/m
+///     >>> img = homog.render_broadcast_frame(H, 1100, 720, defenders=[[80.0, 30.0]], seed=1)
+///     >>> img.shape, int(img[360, 545].min()) > 200   # on the halfway line, x = 52.5 m
+///     ((720, 1100, 3), True)
 #[pyfunction]
 #[pyo3(signature = (H, width, height, pitch = None, attackers = None, defenders = None,
     ball = None, noise = 4.0, seed = 0, path = None))]
