@@ -504,3 +504,71 @@ impl PitchCalibration {
             .unwrap_or(self.options.sigma_px)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn clicks_through(h: &Homography, pts: &[(f64, f64)]) -> Vec<Click> {
+        pts.iter()
+            .map(|&(x, y)| Click::point(Point2::new(x, y), h.map(Point2::new(x, y))))
+            .collect()
+    }
+
+    #[test]
+    fn a_horizon_through_the_clicked_region_is_refused() {
+        // w = 0.02·x − 1 changes sign at x = 50: the map folds the clicked region through the
+        // line at infinity, though every click is a finite pixel and the fit is exact.
+        let h =
+            Homography::from_rows([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.02, 0.0, -1.0]]).unwrap();
+        let clicks = clicks_through(
+            &h,
+            &[
+                (20.0, 10.0),
+                (30.0, 50.0),
+                (70.0, 10.0),
+                (80.0, 50.0),
+                (60.0, 30.0),
+            ],
+        );
+        match calibrate_pitch(&clicks, &CalibrationOptions::default()) {
+            Err(Error::Degenerate { reason }) => assert!(reason.contains("horizon"), "{reason}"),
+            other => panic!("expected a refusal, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn exact_at_four_and_least_squares_above() {
+        let h = Homography::from_rows([[12.0, 3.0, 20.0], [0.5, -4.0, 500.0], [0.0, 0.004, 1.0]])
+            .unwrap();
+        let pts = [
+            (0.0, 0.0),
+            (50.0, 0.0),
+            (50.0, 60.0),
+            (0.0, 60.0),
+            (25.0, 30.0),
+        ];
+        for n in [4, 5] {
+            let cal = calibrate_pitch(
+                &clicks_through(&h, &pts[..n]),
+                &CalibrationOptions::default(),
+            )
+            .unwrap();
+            assert!((cal.h.matrix() - h.matrix()).norm() < 1e-9 * h.matrix().norm());
+            assert_eq!(cal.residuals_px.len(), n);
+        }
+        let few = clicks_through(&h, &pts[..3]);
+        assert!(matches!(
+            calibrate_pitch(&few, &CalibrationOptions::default()),
+            Err(Error::TooFewPoints { .. })
+        ));
+        let bad = CalibrationOptions {
+            sigma_px: 0.0,
+            ..CalibrationOptions::default()
+        };
+        assert!(matches!(
+            calibrate_pitch(&clicks_through(&h, &pts), &bad),
+            Err(Error::InvalidOption { .. })
+        ));
+    }
+}
