@@ -50,6 +50,10 @@ __all__ = [
     "GroundPosition",
     "OffsideResult",
     "calibrate_pitch",
+    "draw_offside",
+    "birds_eye",
+    "snap_calibration",
+    "render_broadcast_frame",
 ]
 
 __version__: str
