@@ -104,7 +104,10 @@ fn offside_draw_writes_the_frame_size_and_birds_eye_the_diagram() {
     let q = cam.h.map(Point2::new(88.6, 10.0));
     let p = img.get_pixel(q.x.round() as u32, q.y.round() as u32).0;
     assert!(p[0] > 200 && p[1] < 90 && p[2] < 90, "{p:?}");
-    assert_eq!(image::open(&top).unwrap().into_rgb8().dimensions(), (920, 624));
+    assert_eq!(
+        image::open(&top).unwrap().into_rgb8().dimensions(),
+        (920, 624)
+    );
 }
 
 #[test]
@@ -149,7 +152,10 @@ fn offside_pictures_refuse_without_a_frame_or_lines() {
         top.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert_eq!(image::open(&top).unwrap().into_rgb8().dimensions(), (920, 624));
+    assert_eq!(
+        image::open(&top).unwrap().into_rgb8().dimensions(),
+        (920, 624)
+    );
     // A frame without painted lines: the snap finds none (valid input, no model: exit 1).
     let (with_frame, _) = scene("blank", true);
     image::RgbImage::from_pixel(1280, 720, image::Rgb([60, 130, 55]))

@@ -3,6 +3,9 @@
 //! `homog.render_broadcast_frame`. Conversion only: frames in as a path or an (H, W, 3) uint8
 //! array, out as an (H, W, 3) uint8 array or a file; the drawing is homog-core's.
 
+// The docstrings are Python (doctests), whose `["a", "b"]` lists look like Rust doc links.
+#![allow(clippy::doc_link_with_quotes)]
+
 use std::path::PathBuf;
 
 use homog_core::pitch::birds_eye::{birds_eye as core_birds_eye, BirdsEyeOptions};
@@ -48,11 +51,11 @@ fn frame(obj: &Bound<'_, PyAny>) -> PyResult<RgbImage> {
 
 /// The image as an (H, W, 3) uint8 array, or written to `path` (format from the extension;
 /// then `None`).
-fn image_out<'py>(
-    py: Python<'py>,
+fn image_out(
+    py: Python<'_>,
     img: RgbImage,
     path: Option<PathBuf>,
-) -> PyResult<Option<Bound<'py, PyArray3<u8>>>> {
+) -> PyResult<Option<Bound<'_, PyArray3<u8>>>> {
     if let Some(p) = path {
         img.save(&p).map_err(|e| {
             to_py_err(Error::Image {
