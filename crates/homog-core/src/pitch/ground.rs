@@ -11,6 +11,8 @@ use crate::types::Point2;
 /// One marking as a band on the ground: its centre line and half-width (m), with a bounding
 /// box for a quick rejection.
 #[derive(Debug, Clone, Copy)]
+// The renderer (feature `synth`) reads the half-width and the box; the snap only the shape.
+#[cfg_attr(not(feature = "synth"), allow(dead_code))]
 pub(crate) struct Band {
     pub(crate) shape: Shape,
     pub(crate) half_width: f64,
