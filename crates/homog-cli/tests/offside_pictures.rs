@@ -180,3 +180,37 @@ fn offside_pictures_refuse_without_a_frame_or_lines() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("frame.png"), "{}", stderr(&o));
 }
+
+#[test]
+fn demo_tira_teima_section_reports_and_writes_its_pictures() {
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("homog-cli-demo-tmpdir");
+    std::fs::create_dir_all(&tmp).unwrap();
+    let o = Command::new(BIN)
+        .arg("demo")
+        .env("TMPDIR", &tmp)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    for s in [
+        "Tira-teima",
+        "true margin +0.300 m",
+        "4 landmarks:",
+        "visible landmarks:",
+        "line snap",
+    ] {
+        assert!(out.contains(s), "{s:?} missing from:\n{out}");
+    }
+    let dir = tmp.join("homog-demo");
+    let overlay = image::open(dir.join("homog_demo_offside.png"))
+        .unwrap()
+        .into_rgb8();
+    assert_eq!(overlay.dimensions(), (1920, 1080));
+    assert!(dir.join("homog_demo_birds_eye.png").is_file());
+    // The scene it writes runs as it says.
+    let scene = dir.join("scene.json");
+    let o = homog(&["offside", scene.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["verdicts"][0]["offside"], json!(true));
+}
