@@ -14,6 +14,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context, Result};
+use homog_core::pitch::model::nearest_name;
 use homog_core::pitch::{Attacking, CalibrationMethod, CalibrationOptions, Click, Pitch};
 use homog_core::Point2;
 use serde_json::{Map, Value};
@@ -177,10 +178,7 @@ fn parse_scene(name: &str, dir: Option<&Path>, value: &Value) -> Result<Scene> {
         .ok_or_else(|| anyhow!("a scene file is a JSON object"))?;
     for k in obj.keys() {
         if !KEYS.contains(&k.as_str()) {
-            let near = KEYS
-                .iter()
-                .min_by_key(|c| strsim(k, c))
-                .filter(|c| strsim(k, c) <= 2)
+            let near = nearest_name(k, KEYS.iter().copied())
                 .map(|c| format!(" (did you mean \"{c}\"?)"))
                 .unwrap_or_default();
             return Err(anyhow!("unknown key \"{k}\"{near}"));
@@ -276,22 +274,6 @@ fn parse_scene(name: &str, dir: Option<&Path>, value: &Value) -> Result<Scene> {
         ball,
         distances,
     })
-}
-
-/// Edit distance between two short strings (for key suggestions).
-fn strsim(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
-                .min(prev[j + 1] + 1)
-                .min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
 }
 
 #[cfg(test)]

@@ -547,7 +547,14 @@ impl Pitch {
 
 /// The known name nearest to `name` by edit distance (Levenshtein), if it is within a third of
 /// the name's length (at least 2 edits): a typo gets a suggestion, a different word does not.
-pub(crate) fn nearest_name<'a>(name: &str, known: impl Iterator<Item = &'a str>) -> Option<String> {
+///
+/// ```
+/// use homog_core::pitch::model::nearest_name;
+/// let known = ["attacking", "defenders"];
+/// assert_eq!(nearest_name("atacking", known.into_iter()).as_deref(), Some("attacking"));
+/// assert_eq!(nearest_name("xyz", known.into_iter()), None);
+/// ```
+pub fn nearest_name<'a>(name: &str, known: impl Iterator<Item = &'a str>) -> Option<String> {
     let limit = (name.chars().count() / 3).max(2);
     known
         .map(|k| (edit_distance(name, k), k))
