@@ -11,7 +11,7 @@
 //! The covariance of `vec(H)` is `σ²·(JᵀJ)⁺`, `J` the Jacobian of the landmarks' forward
 //! reprojection `π(H·p_j)` with respect to the nine entries of `H`. `J` has the scale of `H` as
 //! its null direction, so it is computed stably: the columns of `J` are scaled to unit norm, the
-//! scaled `J` is decomposed by SVD, the null singular value is dropped and the rest inverted
+//! scaled `J` is decomposed by SVD (of its QR factor `R`), the null singular value is dropped and the rest inverted
 //! (`C = D·V·S⁻²·Vᵀ·D`). A direct inverse of `JᵀJ` loses the small eigenvalues of
 //! near-degenerate views and can go negative. Then, with `∂X/∂H = −Dπ·H⁻¹·(I₃ ⊗ Pᵀ)`
 //! (`P = H⁻¹·q`) and `∂X/∂q = Dπ·H⁻¹[:, 0..2]`,
@@ -118,7 +118,11 @@ pub(crate) fn homography_covariance_unit(h: &Homography, pitch: &[Point2]) -> Re
         *dc = if norm > 0.0 { 1.0 / norm } else { 1.0 };
         j.column_mut(c).scale_mut(*dc);
     }
-    let svd = j.svd(false, true);
+    // J = Q·R: R (9×9) has J's singular values and right singular vectors, at a fraction of
+    // the cost of decomposing the tall J itself. The 8 largest singular values are kept (with
+    // 2N = 8 rows there are only 8; above, the 9th is the scale of H).
+    let m = if j.nrows() > 9 { j.qr().r() } else { j };
+    let svd = m.svd(false, true);
     let vt = svd.v_t.ok_or(Error::Numerical {
         stage: "covariance",
     })?;
