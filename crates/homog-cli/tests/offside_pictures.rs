@@ -94,6 +94,7 @@ fn offside_draw_writes_the_frame_size_and_birds_eye_the_diagram() {
         draw.to_str().unwrap(),
         "--birds-eye",
         top.to_str().unwrap(),
+        "--free-kick-circle",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let j: Value = serde_json::from_slice(&o.stdout).unwrap();

@@ -78,6 +78,9 @@ pub struct OffsideArgs {
     /// projection). Needs the scene's "frame".
     #[arg(long)]
     pub snap: bool,
+    /// Draw the 9.15 m free-kick circle about the ball (with --draw / --birds-eye).
+    #[arg(long = "free-kick-circle")]
+    pub free_kick_circle: bool,
 }
 
 /// `homog distance`.
@@ -230,6 +233,7 @@ pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
     if args.draw.is_some() || args.birds_eye.is_some() {
         let mut overlay = Overlay::from_calibration(&cal);
         overlay.add_offside(&cal, &results[0], &scene.defenders, scene.ball)?;
+        overlay.free_kick_circle = args.free_kick_circle;
         for a in &scene.attackers[1..] {
             overlay.attackers.push(cal.image_to_pitch(*a)?);
         }
