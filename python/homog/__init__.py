@@ -49,6 +49,16 @@ from ._homog import (
     normalize,
     project,
     refine_homography,
+    Pitch,
+    PitchCalibration,
+    Measurement,
+    GroundPosition,
+    OffsideResult,
+    calibrate_pitch,
+    draw_offside,
+    birds_eye,
+    snap_calibration,
+    render_broadcast_frame,
 )
 
 __all__ = [
@@ -84,4 +94,14 @@ __all__ = [
     "normalize",
     "project",
     "refine_homography",
+    "Pitch",
+    "PitchCalibration",
+    "Measurement",
+    "GroundPosition",
+    "OffsideResult",
+    "calibrate_pitch",
+    "draw_offside",
+    "birds_eye",
+    "snap_calibration",
+    "render_broadcast_frame",
 ]

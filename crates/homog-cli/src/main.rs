@@ -16,6 +16,7 @@ mod config;
 mod input;
 mod output;
 mod robot_input;
+mod scene;
 
 use std::io::{self, Write};
 use std::process::ExitCode;

@@ -19,7 +19,8 @@ pub const MAX_SIDE: u32 = 1 << 20;
 /// [`MAX_BYTES`] and [`MAX_SIDE`]. The colour type is kept (8- or 16-bit, grey, RGB, alpha).
 ///
 /// Errors: [`Error::Image`] whose reason starts with the file name, for a missing file, a
-/// directory, an unknown or corrupt format, or an image beyond the limits.
+/// directory, an unknown, truncated or corrupt format, an empty (0-pixel) image, or an image
+/// beyond the limits (checked from the header, before anything is allocated).
 ///
 /// ```
 /// use homog_core::image_io::read_image;
@@ -49,6 +50,9 @@ pub fn read_image(path: &Path) -> Result<DynamicImage> {
     let decoder = reader.into_decoder().map_err(|e| fail(e.to_string()))?;
     let (w, h) = decoder.dimensions();
     let pixels = u64::from(w) * u64::from(h);
+    if pixels == 0 {
+        return Err(fail(format!("the image is empty ({w}x{h} pixels)")));
+    }
     if pixels > MAX_PIXELS {
         return Err(fail(format!(
             "the image is {w}x{h} = {pixels} pixels, more than the limit of {MAX_PIXELS}"

@@ -27,6 +27,7 @@ mod homography;
 mod homography_class;
 mod names;
 mod opencv;
+mod pictures;
 mod pitch;
 mod refine;
 mod result;
@@ -47,6 +48,7 @@ fn _homog(m: &Bound<'_, PyModule>) -> PyResult<()> {
     result::register(m)?;
     robust::register(m)?;
     pitch::register(m)?;
+    pictures::register(m)?;
     robot::register(m)?;
     Ok(())
 }

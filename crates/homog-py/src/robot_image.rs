@@ -75,7 +75,7 @@ fn image_shape(shape: &[usize], name: &'static str) -> PyResult<(u32, u32, usize
     if h == 0 || w == 0 {
         return Err(invalid(name, format!("the image is empty ({w}×{h})")));
     }
-    let too_big = u64::try_from(w * h).map_or(true, |p| p > homog_core::image_io::MAX_PIXELS);
+    let too_big = !u64::try_from(w * h).is_ok_and(|p| p <= homog_core::image_io::MAX_PIXELS);
     let (Ok(w32), Ok(h32)) = (u32::try_from(w), u32::try_from(h)) else {
         return Err(invalid(name, "the image is too large"));
     };
