@@ -140,6 +140,8 @@ pub enum Command {
     Distance(crate::cmd::offside::DistanceArgs),
     /// Fixed-camera calibration from a cylindrical robot: calibrate, locate, map.
     Robot(crate::cmd::robot::RobotArgs),
+    /// Tira-teima in a browser: a local web page over the same calibration and offside.
+    Serve(crate::cmd::serve::ServeArgs),
 }
 
 /// Estimation method.

@@ -283,6 +283,8 @@ pub enum Config {
     Distance(crate::cmd::offside::DistanceArgs),
     /// `homog robot …` (resolved in `cmd/robot.rs`).
     Robot(crate::cmd::robot::RobotArgs),
+    /// `homog serve` (resolved in `cmd/serve.rs`).
+    Serve(crate::cmd::serve::ServeArgs),
 }
 
 fn columns(c: Option<&Vec<String>>) -> Option<Vec<Column>> {
@@ -390,6 +392,7 @@ impl Config {
             Command::Offside(a) => Config::Offside(a),
             Command::Distance(a) => Config::Distance(a),
             Command::Robot(a) => Config::Robot(a),
+            Command::Serve(a) => Config::Serve(a),
         })
     }
 }

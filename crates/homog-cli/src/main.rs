@@ -16,6 +16,7 @@ mod config;
 mod input;
 mod output;
 mod scene;
+mod serve;
 
 use std::io::{self, Write};
 use std::process::ExitCode;

@@ -11,6 +11,7 @@ pub mod offside;
 pub mod pitch;
 pub mod project;
 pub mod robot;
+pub mod serve;
 pub mod solve;
 pub mod warp;
 
@@ -50,5 +51,6 @@ pub fn run(cfg: Config) -> Result<Status> {
         Config::Offside(a) => offside::run_offside(&a),
         Config::Distance(a) => offside::run_distance(&a),
         Config::Robot(a) => robot::run(&a),
+        Config::Serve(a) => serve::run(&a),
     }
 }

@@ -77,12 +77,12 @@ fn xy(p: Point2) -> Value {
     json!([p.x, p.y])
 }
 
-fn calibrate(scene: &Scene) -> Result<PitchCalibration> {
+pub(crate) fn calibrate(scene: &Scene) -> Result<PitchCalibration> {
     calibrate_pitch(&scene.clicks, &scene.options)
         .with_context(|| format!("{}: calibration", scene.name))
 }
 
-fn calibration_json(scene: &Scene, cal: &PitchCalibration) -> Value {
+pub(crate) fn calibration_json(scene: &Scene, cal: &PitchCalibration) -> Value {
     let clicks: Vec<Value> = cal
         .clicks
         .iter()
@@ -130,7 +130,7 @@ fn verdict_json(px: Point2, r: &OffsideResult) -> Value {
     })
 }
 
-fn distances_json(scene: &Scene, cal: &PitchCalibration) -> Result<Vec<Value>> {
+pub(crate) fn distances_json(scene: &Scene, cal: &PitchCalibration) -> Result<Vec<Value>> {
     scene
         .distances
         .iter()
@@ -145,9 +145,18 @@ fn distances_json(scene: &Scene, cal: &PitchCalibration) -> Result<Vec<Value>> {
         .collect()
 }
 
-/// Run `homog offside`.
-pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
-    let scene = read_scene(&args.scene)?;
+/// The offside decisions of a scene: its calibration and one result per attacker.
+pub(crate) struct OffsideRun {
+    /// The calibration from the scene's clicks.
+    pub cal: PitchCalibration,
+    /// The attacking direction.
+    pub attacking: homog_core::pitch::Attacking,
+    /// One result per attacker, in the scene's order.
+    pub results: Vec<OffsideResult>,
+}
+
+/// Calibrate a scene and judge each attacker (what `homog offside` and `homog serve` run).
+pub(crate) fn solve_offside(scene: &Scene) -> Result<OffsideRun> {
     let attacking = scene.attacking.ok_or_else(|| {
         anyhow!(
             "{}: missing key \"attacking\" (\"right\" or \"left\")",
@@ -166,22 +175,42 @@ pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
             scene.name
         ));
     }
-    let cal = calibrate(&scene)?;
-    let verdicts = scene
+    let cal = calibrate(scene)?;
+    let results = scene
         .attackers
         .iter()
         .map(|a| {
             cal.offside(*a, &scene.defenders, scene.ball, attacking)
-                .map(|r| verdict_json(*a, &r))
                 .with_context(|| format!("{}: offside", scene.name))
         })
         .collect::<Result<Vec<_>>>()?;
-    let out_json = json!({
-        "calibration": calibration_json(&scene, &cal),
-        "attacking": attacking.as_str(),
+    Ok(OffsideRun {
+        cal,
+        attacking,
+        results,
+    })
+}
+
+/// The JSON report `homog offside` prints for a solved scene.
+pub(crate) fn offside_json(scene: &Scene, run: &OffsideRun) -> Result<Value> {
+    let verdicts: Vec<Value> = scene
+        .attackers
+        .iter()
+        .zip(&run.results)
+        .map(|(a, r)| verdict_json(*a, r))
+        .collect();
+    Ok(json!({
+        "calibration": calibration_json(scene, &run.cal),
+        "attacking": run.attacking.as_str(),
         "verdicts": verdicts,
-        "distances": distances_json(&scene, &cal)?,
-    });
+        "distances": distances_json(scene, &run.cal)?,
+    }))
+}
+
+/// Run `homog offside`.
+pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
+    let scene = read_scene(&args.scene)?;
+    let out_json = offside_json(&scene, &solve_offside(&scene)?)?;
     let mut out = stdout();
     write_json(&mut out, &out_json)?;
     out.flush()?;
