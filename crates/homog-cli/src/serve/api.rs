@@ -66,7 +66,11 @@ impl Reply {
 /// A failed request: 422 when the input is valid but gives no model (as `homog offside`'s
 /// exit 1: degenerate landmarks, near-degenerate view), 400 otherwise (exit 2).
 fn failure(err: &anyhow::Error) -> Reply {
-    let status = if crate::exit_code_of(err) == 1 { 422 } else { 400 };
+    let status = if crate::exit_code_of(err) == 1 {
+        422
+    } else {
+        400
+    };
     Reply::error(status, &format!("{err:#}"))
 }
 
@@ -176,7 +180,11 @@ fn landmarks(q: &[(String, String)]) -> Result<Value> {
         (Some(p), _, _) => Pitch::preset(p)?,
         (None, Some(l), Some(w)) => Pitch::new(l, w)?,
         (None, None, None) => Pitch::default(),
-        _ => return Err(anyhow!("give both \"length\" and \"width\" (m), or neither")),
+        _ => {
+            return Err(anyhow!(
+                "give both \"length\" and \"width\" (m), or neither"
+            ))
+        }
     };
     let landmarks: Vec<Value> = pitch
         .landmarks()
@@ -207,7 +215,9 @@ fn upload(state: &mut State, q: &[(String, String)], body: &[u8]) -> Result<Valu
         .frames
         .get(id)
         .ok_or_else(|| anyhow!("frame {id}: not stored"))?;
-    Ok(json!({"id": id.to_string(), "name": f.name, "width": f.image.width(), "height": f.image.height()}))
+    Ok(
+        json!({"id": id.to_string(), "name": f.name, "width": f.image.width(), "height": f.image.height()}),
+    )
 }
 
 /// `GET /api/frame/{id}`: the uploaded bytes.
@@ -235,8 +245,7 @@ enum Solved {
 
 impl Solved {
     fn of(scene: &Scene) -> Result<Solved> {
-        if scene.attacking.is_some() && !scene.attackers.is_empty() && !scene.defenders.is_empty()
-        {
+        if scene.attacking.is_some() && !scene.attackers.is_empty() && !scene.defenders.is_empty() {
             Ok(Solved::Offside(solve_offside(scene)?))
         } else {
             Ok(Solved::Calibration(calibrate(scene)?))
@@ -379,7 +388,10 @@ fn demo_frame(state: &mut State) -> Result<Reply> {
     let scene = scene_of(DEMO_SCENE.as_bytes())?;
     let cal = calibrate(&scene)?;
     let kit = |shirt: [u8; 3], shorts: [u8; 3]| (Rgb(shirt), Rgb(shorts));
-    let (att, def) = (kit([250, 200, 30], [30, 30, 120]), kit([200, 30, 40], [240, 240, 240]));
+    let (att, def) = (
+        kit([250, 200, 30], [30, 30, 120]),
+        kit([200, 30, 40], [240, 240, 240]),
+    );
     let mut figures = Vec::new();
     for (pts, (shirt, shorts)) in [(&scene.attackers, att), (&scene.defenders, def)] {
         for p in cal.image_to_pitch_points(pts)? {
@@ -407,3 +419,7 @@ fn demo_frame(state: &mut State) -> Result<Reply> {
 
 /// The upload limit, for the server loop.
 pub const BODY_LIMIT: usize = MAX_UPLOAD_BYTES;
+
+#[cfg(test)]
+#[path = "api_tests.rs"]
+mod tests;

@@ -48,10 +48,8 @@ impl Frames {
         let nanos = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.subsec_nanos());
-        let dir = std::env::temp_dir().join(format!(
-            "homog-serve-{}-{nanos:08x}",
-            std::process::id()
-        ));
+        let dir =
+            std::env::temp_dir().join(format!("homog-serve-{}-{nanos:08x}", std::process::id()));
         std::fs::create_dir(&dir)
             .with_context(|| format!("{}: cannot create the frame folder", dir.display()))?;
         Ok(Frames {
@@ -84,7 +82,12 @@ impl Frames {
         let _ = std::fs::remove_file(&path);
         // The core's error names the server's file; the user knows the frame by its own name.
         let image = decoded
-            .map_err(|e| anyhow!("{}", e.to_string().replace(&path.display().to_string(), "frame")))?
+            .map_err(|e| {
+                anyhow!(
+                    "{}",
+                    e.to_string().replace(&path.display().to_string(), "frame")
+                )
+            })?
             .to_rgb8();
         self.next_id += 1;
         let name: String = name.chars().filter(|c| !c.is_control()).take(200).collect();
