@@ -300,7 +300,7 @@ fn verdict_text(r: &OffsideResult) -> &'static str {
 /// decision; players and ball mapped to the pitch by the calibration).
 fn overlay_of(scene: &Scene, solved: &Solved, circle: bool) -> Result<Overlay> {
     let cal = solved.cal();
-    let mut o = Overlay::new(cal.options.pitch.clone(), cal.h.clone());
+    let mut o = Overlay::new(cal.options.pitch, cal.h);
     o.landmarks = cal
         .clicks
         .iter()

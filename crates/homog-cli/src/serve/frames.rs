@@ -28,7 +28,7 @@ pub struct Frame {
 pub struct Frames {
     dir: PathBuf,
     next_id: u64,
-    frames: BTreeMap<u64, Frame>,
+    stored: BTreeMap<u64, Frame>,
 }
 
 /// The content type of a PNG or JPEG file from its first bytes; other formats are refused.
@@ -55,7 +55,7 @@ impl Frames {
         Ok(Frames {
             dir,
             next_id: 1,
-            frames: BTreeMap::new(),
+            stored: BTreeMap::new(),
         })
     }
 
@@ -91,7 +91,7 @@ impl Frames {
             .to_rgb8();
         self.next_id += 1;
         let name: String = name.chars().filter(|c| !c.is_control()).take(200).collect();
-        self.frames.insert(
+        self.stored.insert(
             id,
             Frame {
                 name,
@@ -100,15 +100,15 @@ impl Frames {
                 image,
             },
         );
-        while self.frames.len() > MAX_FRAMES {
-            self.frames.pop_first();
+        while self.stored.len() > MAX_FRAMES {
+            self.stored.pop_first();
         }
         Ok(id)
     }
 
     /// The frame with this id.
     pub fn get(&self, id: u64) -> Option<&Frame> {
-        self.frames.get(&id)
+        self.stored.get(&id)
     }
 
     /// Remove the folder and everything in it.
