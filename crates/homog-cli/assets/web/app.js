@@ -265,6 +265,7 @@ async function refresh() {
     $("frame-img").src = "/api/frame/" + state.frame.id;
     $("birds").removeAttribute("src");
     status(`${n} landmark${n === 1 ? "" : "s"} clicked: ${4 - n} more to calibrate.`);
+    document.body.dataset.rendered = String(seq);
     return;
   }
   try {
