@@ -16,3 +16,6 @@ PY=${PYTHON:-python3}
 
 echo "== cargo test --workspace --benches (each bench once, as a smoke test)"
 cargo test --workspace --benches
+
+echo "== browser test of homog serve (scripts/browser_test.sh)"
+./scripts/browser_test.sh
