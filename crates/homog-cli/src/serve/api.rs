@@ -6,15 +6,13 @@ use std::io::Cursor;
 
 use anyhow::{anyhow, Context, Result};
 use homog_core::pitch::birds_eye::{birds_eye, BirdsEyeOptions};
-use homog_core::pitch::overlay::{ClickedLandmark, OffsideMark, Overlay};
+use homog_core::pitch::overlay::Overlay;
 use homog_core::pitch::render::{render_broadcast_frame, Figure, RenderOptions};
-use homog_core::pitch::{OffsideResult, Pitch, PitchCalibration};
+use homog_core::pitch::{Attacking, OffsideResult, Pitch, PitchCalibration};
 use image::{ImageFormat, Rgb, RgbImage};
 use serde_json::{json, Value};
 
-use crate::cmd::offside::{
-    calibrate, calibration_json, distances_json, offside_json, solve_offside, OffsideRun,
-};
+use crate::cmd::offside::{calibrate, calibration_json, distances_json, verdict_json};
 use crate::scene::{parse_scene, Scene};
 use crate::serve::assets::{asset, DEMO_SCENE};
 use crate::serve::frames::{Frames, MAX_UPLOAD_BYTES};
@@ -236,27 +234,51 @@ fn scene_of(body: &[u8]) -> Result<Scene> {
     parse_scene("scene", None, &value).context("scene")
 }
 
-/// The offside decisions when the scene has an attacking direction, an attacker and a
-/// defender; otherwise the calibration only.
-enum Solved {
-    Offside(OffsideRun),
-    Calibration(PitchCalibration),
+/// A scene's calibration and, when it has an attacking direction, an attacker and a defender,
+/// one offside result per attacker (what `homog offside` computes, without `--snap`).
+pub(crate) struct Solved {
+    cal: PitchCalibration,
+    offside: Option<(Attacking, Vec<OffsideResult>)>,
 }
 
 impl Solved {
-    fn of(scene: &Scene) -> Result<Solved> {
-        if scene.attacking.is_some() && !scene.attackers.is_empty() && !scene.defenders.is_empty() {
-            Ok(Solved::Offside(solve_offside(scene)?))
-        } else {
-            Ok(Solved::Calibration(calibrate(scene)?))
-        }
+    pub(crate) fn of(scene: &Scene) -> Result<Solved> {
+        let cal = calibrate(scene)?;
+        let offside = match scene.attacking {
+            Some(dir) if !scene.attackers.is_empty() && !scene.defenders.is_empty() => {
+                let results = scene
+                    .attackers
+                    .iter()
+                    .map(|a| {
+                        cal.offside(*a, &scene.defenders, scene.ball, dir)
+                            .with_context(|| format!("{}: offside", scene.name))
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                Some((dir, results))
+            }
+            _ => None,
+        };
+        Ok(Solved { cal, offside })
     }
 
-    fn cal(&self) -> &PitchCalibration {
-        match self {
-            Solved::Offside(r) => &r.cal,
-            Solved::Calibration(c) => c,
-        }
+    /// The report `homog offside` prints (its keys in its order); without players,
+    /// `calibration`, `verdicts: []` and `distances`.
+    pub(crate) fn report(&self, scene: &Scene) -> Result<Value> {
+        let cal = &self.cal;
+        Ok(match &self.offside {
+            Some((dir, results)) => json!({
+                "calibration": calibration_json(scene, cal),
+                "attacking": dir.as_str(),
+                "verdicts": scene.attackers.iter().zip(results)
+                    .map(|(a, r)| verdict_json(*a, r)).collect::<Vec<_>>(),
+                "distances": distances_json(scene, cal)?,
+            }),
+            None => json!({
+                "calibration": calibration_json(scene, cal),
+                "verdicts": [],
+                "distances": distances_json(scene, cal)?,
+            }),
+        })
     }
 }
 
@@ -266,16 +288,9 @@ impl Solved {
 pub fn solve(body: &[u8]) -> Result<Value> {
     let scene = scene_of(body)?;
     let solved = Solved::of(&scene)?;
-    let mut report = match &solved {
-        Solved::Offside(run) => offside_json(&scene, run)?,
-        Solved::Calibration(cal) => json!({
-            "calibration": calibration_json(&scene, cal),
-            "verdicts": [],
-            "distances": distances_json(&scene, cal)?,
-        }),
-    };
+    let mut report = solved.report(&scene)?;
     let worst = solved
-        .cal()
+        .cal
         .residuals_px
         .iter()
         .enumerate()
@@ -285,44 +300,24 @@ pub fn solve(body: &[u8]) -> Result<Value> {
     Ok(report)
 }
 
-/// The verdict as drawn: `OFFSIDE`, `ONSIDE` or `TOO CLOSE TO CALL`.
-fn verdict_text(r: &OffsideResult) -> &'static str {
-    if r.too_close_to_call {
-        "TOO CLOSE TO CALL"
-    } else if r.offside {
-        "OFFSIDE"
-    } else {
-        "ONSIDE"
-    }
-}
-
-/// What the overlay and the bird's-eye view draw for a solved scene (the first attacker's
-/// decision; players and ball mapped to the pitch by the calibration).
-fn overlay_of(scene: &Scene, solved: &Solved, circle: bool) -> Result<Overlay> {
-    let cal = solved.cal();
-    let mut o = Overlay::new(cal.options.pitch, cal.h);
-    o.landmarks = cal
-        .clicks
-        .iter()
-        .zip(&cal.residuals_px)
-        .map(|(c, r)| ClickedLandmark {
-            name: c.label(),
-            pitch: c.pitch,
-            image: c.image,
-            residual_px: *r,
-        })
-        .collect();
-    o.attackers = cal.image_to_pitch_points(&scene.attackers)?;
-    o.defenders = cal.image_to_pitch_points(&scene.defenders)?;
-    o.ball = scene.ball.map(|b| cal.image_to_pitch(b)).transpose()?;
-    if let Solved::Offside(run) = solved {
-        o.offside = run.results.first().map(|r| OffsideMark {
-            line_x: r.line_x,
-            attacker: r.attacker,
-            margin_m: r.margin.value,
-            ci95_m: r.margin.ci95,
-            verdict: verdict_text(r).into(),
-        });
+/// What the overlay and the bird's-eye view draw for a solved scene: as `homog offside --draw`
+/// builds it (the calibration, the first attacker's decision, the other attackers), or with
+/// clicks only the calibration and whatever players and ball are clicked.
+pub(crate) fn overlay_of(scene: &Scene, solved: &Solved, circle: bool) -> Result<Overlay> {
+    let cal = &solved.cal;
+    let mut o = Overlay::from_calibration(cal);
+    match &solved.offside {
+        Some((_, results)) => {
+            o.add_offside(cal, &results[0], &scene.defenders, scene.ball)?;
+            for a in &scene.attackers[1..] {
+                o.attackers.push(cal.image_to_pitch(*a)?);
+            }
+        }
+        None => {
+            o.attackers = cal.image_to_pitch_points(&scene.attackers)?;
+            o.defenders = cal.image_to_pitch_points(&scene.defenders)?;
+            o.ball = scene.ball.map(|b| cal.image_to_pitch(b)).transpose()?;
+        }
     }
     o.free_kick_circle = circle && o.ball.is_some();
     Ok(o)

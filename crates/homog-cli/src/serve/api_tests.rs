@@ -118,7 +118,7 @@ fn solve_gives_the_report_of_homog_offside() {
     assert_eq!(r.status, 200);
     let mut v = r.body_json().unwrap();
     let scene = read_scene(Path::new(FIXTURE)).unwrap();
-    let cli = offside_json(&scene, &solve_offside(&scene).unwrap()).unwrap();
+    let cli = Solved::of(&scene).unwrap().report(&scene).unwrap();
     let worst = v.as_object_mut().unwrap().remove("worst_click").unwrap();
     // Exactly the same report across processes (the loopback test compares with `homog
     // offside`'s stdout byte for byte); within one process the last bit of H can differ.
@@ -315,7 +315,7 @@ fn the_exported_scene_reads_back_to_the_same_verdict() {
     let path = dir.join("scene.json");
     std::fs::write(&path, &r.body).unwrap();
     let back = read_scene(&path).unwrap();
-    let report = offside_json(&back, &solve_offside(&back).unwrap()).unwrap();
+    let report = Solved::of(&back).unwrap().report(&back).unwrap();
     let mut direct = solve(scene.to_string().as_bytes()).unwrap();
     direct.as_object_mut().unwrap().remove("worst_click");
     assert_json_close(&report, &direct, "report");
