@@ -49,7 +49,7 @@ fn serve() -> Served {
     }
 }
 
-/// Send a raw request; returns (status, body).
+/// Send a raw HTTP/1.0 request (so that the reply is not chunked); returns (status, body).
 fn request(addr: &str, head: &str, body: &[u8]) -> (u16, Vec<u8>) {
     let mut s = TcpStream::connect(addr).unwrap();
     s.write_all(head.as_bytes()).unwrap();
@@ -65,7 +65,7 @@ fn request(addr: &str, head: &str, body: &[u8]) -> (u16, Vec<u8>) {
 fn get(addr: &str, path: &str) -> (u16, Vec<u8>) {
     request(
         addr,
-        &format!("GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"),
+        &format!("GET {path} HTTP/1.0\r\nHost: x\r\n\r\n"),
         &[],
     )
 }
@@ -74,7 +74,7 @@ fn post(addr: &str, path: &str, body: &[u8]) -> (u16, Vec<u8>) {
     request(
         addr,
         &format!(
-            "POST {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\nContent-Length: {}\r\n\r\n",
+            "POST {path} HTTP/1.0\r\nHost: x\r\nContent-Length: {}\r\n\r\n",
             body.len()
         ),
         body,
@@ -108,7 +108,7 @@ fn serve_refuses_large_bodies_and_other_paths() {
     let s = serve();
     let (status, body) = request(
         &s.addr,
-        "POST /api/frame?name=big.png HTTP/1.1\r\nHost: x\r\nConnection: close\r\nContent-Length: 40000000\r\n\r\n",
+        "POST /api/frame?name=big.png HTTP/1.0\r\nHost: x\r\nContent-Length: 40000000\r\n\r\n",
         &[],
     );
     assert_eq!(status, 413);
@@ -164,4 +164,56 @@ fn serve_warns_off_loopback() {
         line.contains("warning") && line.contains("not loopback"),
         "{line}"
     );
+}
+
+#[test]
+fn serve_draws_what_homog_offside_draws() {
+    let s = serve();
+    let (status, frame) = get(&s.addr, "/api/demo/frame.png");
+    assert_eq!(status, 200);
+    let dir = std::env::temp_dir().join(format!("homog-serve-draw-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("frame.png"), &frame).unwrap();
+    let mut scene: Value = serde_json::from_slice(&std::fs::read(SCENE).unwrap()).unwrap();
+    scene["frame"] = "frame.png".into();
+    let scene_path = dir.join("scene.json");
+    std::fs::write(&scene_path, scene.to_string()).unwrap();
+    let (draw, top) = (dir.join("draw.png"), dir.join("top.png"));
+    let cli = Command::new(BIN)
+        .arg("offside")
+        .arg(&scene_path)
+        .arg("--draw")
+        .arg(&draw)
+        .arg("--birds-eye")
+        .arg(&top)
+        .output()
+        .unwrap();
+    assert_eq!(
+        cli.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    let (status, up) = post(&s.addr, "/api/frame?name=frame.png", &frame);
+    assert_eq!(status, 200);
+    let id = serde_json::from_slice::<Value>(&up).unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let body = scene.to_string();
+    for (route, file) in [("overlay.png", &draw), ("birds_eye.png", &top)] {
+        let (status, png) = post(
+            &s.addr,
+            &format!("/api/{route}?frame={id}"),
+            body.as_bytes(),
+        );
+        assert_eq!(status, 200, "{route}");
+        let served = image::load_from_memory(&png).unwrap().to_rgb8();
+        let written = image::open(file).unwrap().to_rgb8();
+        assert!(
+            served == written,
+            "{route} differs from homog offside's picture"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
