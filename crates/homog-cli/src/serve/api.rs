@@ -306,18 +306,15 @@ pub fn solve(body: &[u8]) -> Result<Value> {
 pub(crate) fn overlay_of(scene: &Scene, solved: &Solved, circle: bool) -> Result<Overlay> {
     let cal = &solved.cal;
     let mut o = Overlay::from_calibration(cal);
-    match &solved.offside {
-        Some((_, results)) => {
-            o.add_offside(cal, &results[0], &scene.defenders, scene.ball)?;
-            for a in &scene.attackers[1..] {
-                o.attackers.push(cal.image_to_pitch(*a)?);
-            }
+    if let Some((_, results)) = &solved.offside {
+        o.add_offside(cal, &results[0], &scene.defenders, scene.ball)?;
+        for a in &scene.attackers[1..] {
+            o.attackers.push(cal.image_to_pitch(*a)?);
         }
-        None => {
-            o.attackers = cal.image_to_pitch_points(&scene.attackers)?;
-            o.defenders = cal.image_to_pitch_points(&scene.defenders)?;
-            o.ball = scene.ball.map(|b| cal.image_to_pitch(b)).transpose()?;
-        }
+    } else {
+        o.attackers = cal.image_to_pitch_points(&scene.attackers)?;
+        o.defenders = cal.image_to_pitch_points(&scene.defenders)?;
+        o.ball = scene.ball.map(|b| cal.image_to_pitch(b)).transpose()?;
     }
     o.free_kick_circle = circle && o.ball.is_some();
     Ok(o)
