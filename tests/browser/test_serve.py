@@ -5,8 +5,8 @@ The binary is $HOMOG_BIN, else target/debug/homog (`scripts/browser_test.sh` bui
 With $HOMOG_SCREENSHOT set, the page screenshot is also written there (the README's picture).
 
 Flow: open the demo frame through the file picker, click six landmarks at their known pixels
-(three picked from the searchable list, three on the pitch diagram), undo/redo, the attacker,
-two defenders and the ball; export the scene and run `homog offside` on it: the page's verdict,
+(three picked from the searchable list, three on the pitch diagram), undo/redo, zoom and pan,
+the attacker, two defenders, the ball and a distance; export the scene and run `homog offside` on it: the page's verdict,
 margin and interval are the CLI's. The overlay shown is the server's own PNG (sampled on the
 projected offside line and on a grid). A malformed upload shows its error and the page keeps
 working.
@@ -126,7 +126,21 @@ def test_click_through_a_calibration_and_an_offside_decision(server, page, tmp_p
     settle(page)
     assert page.locator("#residuals tbody tr").count() == 6
 
+    # Zoom in (+) and pan by dragging: the view moves, no click is recorded; clicks made while
+    # zoomed land on the same frame pixels.
+    zoom0 = page.evaluate("view.zoom")
+    page.keyboard.press("+")
+    assert page.evaluate("view.zoom") > zoom0
     page.keyboard.press("a")
+    x0 = page.evaluate("view.x")
+    box = page.locator("#frame-view").bounding_box()
+    cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(cx, cy)
+    page.mouse.down()
+    page.mouse.move(cx + 30, cy + 10, steps=5)
+    page.mouse.up()
+    assert abs(page.evaluate("view.x") - x0 - 30) < 1
+    assert page.evaluate("state.scene.attackers.length") == 0
     click_frame(page, demo["attacker"])
     page.keyboard.press("d")
     for d in demo["defenders"]:
@@ -136,6 +150,7 @@ def test_click_through_a_calibration_and_an_offside_decision(server, page, tmp_p
     page.keyboard.press("m")
     click_frame(page, demo["distances"][0]["from"])
     click_frame(page, demo["distances"][0]["to"])
+    page.keyboard.press("0")  # fit the frame again
     settle(page)
     verdict = page.text_content("#verdict")
 
@@ -208,4 +223,11 @@ def test_a_malformed_upload_shows_an_error_and_the_page_keeps_working(server, pa
     settle(page)
     assert page.text_content("#verdict") == "ONSIDE"
     assert page.text_content("#defined-by") == "halfway_line"
+    assert page.locator("#error").is_hidden()
+    # The 9.15 m circle (C) redraws the overlay.
+    src = page.get_attribute("#frame-img", "src")
+    page.keyboard.press("c")
+    settle(page)
+    assert page.evaluate("state.scene.circle") is True
+    assert page.get_attribute("#frame-img", "src") != src
     assert page.locator("#error").is_hidden()
