@@ -212,11 +212,20 @@ def test_click_through_a_calibration_and_an_offside_decision(server, page, tmp_p
 def test_a_malformed_upload_shows_an_error_and_the_page_keeps_working(server, page, tmp_path):
     before = page.text_content("#verdict")
     assert before == "OFFSIDE"
-    bad = tmp_path / "broken.png"
-    bad.write_bytes(b"\x89PNG\r\n\x1a\nthis is not really a png")
-    page.set_input_files("#file", str(bad))
+    # Dropped on the frame (drag-and-drop): a truncated PNG.
+    bad = list(b"\x89PNG\r\n\x1a\nthis is not really a png")
+    dt = page.evaluate_handle("""(bytes) => {
+        const dt = new DataTransfer();
+        dt.items.add(new File([new Uint8Array(bytes)], "broken.png", {type: "image/png"}));
+        return dt; }""", bad)
+    page.dispatch_event("#frame-view", "drop", {"dataTransfer": dt})
     page.wait_for_selector("#error:not([hidden])")
-    assert "frame" in page.text_content("#error")
+    assert page.text_content("#error").startswith("image error: frame")
+    # And a text file through the picker.
+    txt = tmp_path / "notes.png"
+    txt.write_text("hello")
+    page.set_input_files("#file", str(txt))
+    page.wait_for_function("document.getElementById('error').textContent.includes('not a PNG or JPEG')")
     assert page.text_content("#verdict") == before
     # Still working: flip the attacking direction (R): the attacker is now in his own half.
     page.keyboard.press("r")

@@ -340,3 +340,13 @@ fn query_strings_are_decoded() {
         ]
     );
 }
+
+#[test]
+fn the_demo_scene_is_the_fixture() {
+    let demo: Value = serde_json::from_str(DEMO_SCENE).unwrap();
+    let fixture: Value = serde_json::from_slice(&fixture()).unwrap();
+    assert_eq!(
+        demo, fixture,
+        "assets/web/demo_scene.json is a copy of tests/data/pitch/scene.json"
+    );
+}
