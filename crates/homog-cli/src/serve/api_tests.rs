@@ -215,6 +215,12 @@ fn uploads_are_checked_and_served_back() {
     let mut big = png.clone();
     big.resize(MAX_UPLOAD_BYTES + 1, 0);
     assert_error(&up(&mut s, &big), 400, "upload limit");
+    // At most MAX_FRAMES kept: the oldest are forgotten.
+    for _ in 0..crate::serve::frames::MAX_FRAMES {
+        assert_eq!(up(&mut s, &png).status, 200);
+    }
+    let first = handle(&mut s, "GET", &format!("/api/frame/{id}"), "", &[]);
+    assert_eq!(first.status, 404);
     // Nothing of the uploads is left in the folder; it goes with the state.
     let dir = s.frames.dir().to_path_buf();
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);

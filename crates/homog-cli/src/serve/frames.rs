@@ -11,6 +11,9 @@ use image::RgbImage;
 pub const MAX_UPLOAD_BYTES: usize = 32 << 20;
 /// Frames kept at once; opening one more forgets the oldest.
 pub const MAX_FRAMES: usize = 8;
+/// Decoded bytes kept at once (the newest frame is always kept; older ones are forgotten
+/// beyond this).
+pub const MAX_DECODED_BYTES: usize = 1 << 30;
 
 /// One opened frame.
 pub struct Frame {
@@ -100,7 +103,11 @@ impl Frames {
                 image,
             },
         );
-        while self.stored.len() > MAX_FRAMES {
+        let decoded =
+            |m: &BTreeMap<u64, Frame>| m.values().map(|f| f.image.as_raw().len()).sum::<usize>();
+        while self.stored.len() > MAX_FRAMES
+            || (self.stored.len() > 1 && decoded(&self.stored) > MAX_DECODED_BYTES)
+        {
             self.stored.pop_first();
         }
         Ok(id)

@@ -29,8 +29,8 @@
 //!
 //! # Security
 //! Binds 127.0.0.1 unless `--host` says otherwise (then it warns); serves only its own assets
-//! and the frames uploaded in this run; bodies are capped at 32 MiB and images decoded with
-//! the core's limits; uploads go through a per-run temporary folder removed on exit (Ctrl-C,
+//! and the frames uploaded in this run (the last 8, at most 1 GiB decoded); bodies are capped
+//! at 32 MiB and images decoded with the core's limits; uploads go through a per-run temporary folder removed on exit (Ctrl-C,
 //! SIGTERM included); one request at a time; no shell is ever run (`--open` starts the
 //! platform's opener with the URL as its only argument).
 
