@@ -65,7 +65,7 @@ fn request(addr: &str, head: &str, body: &[u8]) -> (u16, Vec<u8>) {
 fn get(addr: &str, path: &str) -> (u16, Vec<u8>) {
     request(
         addr,
-        &format!("GET {path} HTTP/1.0\r\nHost: x\r\n\r\n"),
+        &format!("GET {path} HTTP/1.0\r\nHost: {addr}\r\n\r\n"),
         &[],
     )
 }
@@ -74,7 +74,7 @@ fn post(addr: &str, path: &str, body: &[u8]) -> (u16, Vec<u8>) {
     request(
         addr,
         &format!(
-            "POST {path} HTTP/1.0\r\nHost: x\r\nContent-Length: {}\r\n\r\n",
+            "POST {path} HTTP/1.0\r\nHost: {addr}\r\nContent-Length: {}\r\n\r\n",
             body.len()
         ),
         body,
@@ -108,12 +108,25 @@ fn serve_refuses_large_bodies_and_other_paths() {
     let s = serve();
     let (status, body) = request(
         &s.addr,
-        "POST /api/frame?name=big.png HTTP/1.0\r\nHost: x\r\nContent-Length: 40000000\r\n\r\n",
+        &format!(
+            "POST /api/frame?name=big.png HTTP/1.0\r\nHost: {}\r\nContent-Length: 40000000\r\n\r\n",
+            s.addr
+        ),
         &[],
     );
     assert_eq!(status, 413);
     let v: Value = serde_json::from_slice(&body).unwrap();
     assert!(v["error"].as_str().unwrap().contains("limit"));
+    // Another site's name resolving to 127.0.0.1 (DNS rebinding) is refused.
+    let port = s.addr.rsplit(':').next().unwrap();
+    let (status, _) = request(
+        &s.addr,
+        &format!("GET /api/demo/scene.json HTTP/1.0\r\nHost: evil.example:{port}\r\n\r\n"),
+        &[],
+    );
+    assert_eq!(status, 403);
+    let (status, _) = get(&format!("localhost:{port}"), "/app.js");
+    assert_eq!(status, 200);
     for p in ["/../../etc/passwd", "/%2e%2e/Cargo.toml", "/src/main.rs"] {
         assert_eq!(get(&s.addr, p).0, 404, "{p}");
     }

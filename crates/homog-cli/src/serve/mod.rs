@@ -28,11 +28,13 @@
 //! for anything not listed, 405 for a wrong method, 413 for a body over the limit.
 //!
 //! # Security
-//! Binds 127.0.0.1 unless `--host` says otherwise (then it warns); serves only its own assets
-//! and the frames uploaded in this run (the last 8, at most 1 GiB decoded); bodies are capped
-//! at 32 MiB and images decoded with the core's limits; uploads go through a per-run temporary folder removed on exit (Ctrl-C,
-//! SIGTERM included); one request at a time; no shell is ever run (`--open` starts the
-//! platform's opener with the URL as its only argument).
+//! Binds 127.0.0.1 unless `--host` says otherwise (then it warns), and on loopback answers
+//! only requests whose `Host` is its own loopback address (403 otherwise: a page of another
+//! site whose name is rebound to 127.0.0.1 is refused); serves only its own assets and the
+//! frames uploaded in this run (the last 8, at most 1 GiB decoded); bodies are capped at
+//! 32 MiB and images decoded with the core's limits; uploads go through a per-run temporary
+//! folder removed on exit (Ctrl-C, SIGTERM included); one request at a time; no shell is ever
+//! run (`--open` starts the platform's opener with the URL as its only argument).
 
 pub mod api;
 pub mod assets;
@@ -73,7 +75,19 @@ fn read_body(req: &mut Request) -> Result<Vec<u8>, Reply> {
     Ok(body)
 }
 
-fn respond(mut req: Request, state: &Mutex<State>) {
+/// On loopback, the `Host` a request names must be this server's loopback address: a page on
+/// another site that rebinds its DNS name to 127.0.0.1 sends its own name and is refused.
+fn host_allowed(req: &Request, allowed: Option<&[String]>) -> bool {
+    let Some(allowed) = allowed else {
+        return true;
+    };
+    req.headers()
+        .iter()
+        .find(|h| h.field.equiv("Host"))
+        .is_some_and(|h| allowed.iter().any(|a| a == h.value.as_str()))
+}
+
+fn respond(mut req: Request, state: &Mutex<State>, allowed_hosts: Option<&[String]>) {
     let method = match req.method() {
         Method::Get => "GET",
         Method::Post => "POST",
@@ -82,6 +96,10 @@ fn respond(mut req: Request, state: &Mutex<State>) {
     let url = req.url().to_string();
     let (path, query) = url.split_once('?').unwrap_or((&url, ""));
     let reply = match read_body(&mut req) {
+        _ if !host_allowed(&req, allowed_hosts) => Reply::error(
+            403,
+            "Host header is not this server's loopback address (open the printed URL)",
+        ),
         Err(r) => r,
         Ok(body) => match state.lock() {
             Ok(mut s) => handle(&mut s, method, path, query, &body),
@@ -156,8 +174,15 @@ pub fn run(host: &str, port: u16, open: bool) -> Result<()> {
     if open {
         open_browser(&url);
     }
+    let port = addr.port();
+    let allowed: Option<Vec<String>> = loopback.then(|| {
+        ["127.0.0.1", "localhost", "[::1]"]
+            .iter()
+            .map(|h| format!("{h}:{port}"))
+            .collect()
+    });
     for req in server.incoming_requests() {
-        respond(req, &state);
+        respond(req, &state, allowed.as_deref());
     }
     Ok(())
 }
