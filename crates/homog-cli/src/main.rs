@@ -17,6 +17,7 @@ mod input;
 mod output;
 mod robot_input;
 mod scene;
+mod serve;
 
 use std::io::{self, Write};
 use std::process::ExitCode;

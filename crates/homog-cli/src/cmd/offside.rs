@@ -101,12 +101,12 @@ fn xy(p: Point2) -> Value {
     json!([p.x, p.y])
 }
 
-fn calibrate(scene: &Scene) -> Result<PitchCalibration> {
+pub(crate) fn calibrate(scene: &Scene) -> Result<PitchCalibration> {
     calibrate_pitch(&scene.clicks, &scene.options)
         .with_context(|| format!("{}: calibration", scene.name))
 }
 
-fn calibration_json(scene: &Scene, cal: &PitchCalibration) -> Value {
+pub(crate) fn calibration_json(scene: &Scene, cal: &PitchCalibration) -> Value {
     let clicks: Vec<Value> = cal
         .clicks
         .iter()
@@ -136,7 +136,7 @@ fn calibration_json(scene: &Scene, cal: &PitchCalibration) -> Value {
     })
 }
 
-fn verdict_json(px: Point2, r: &OffsideResult) -> Value {
+pub(crate) fn verdict_json(px: Point2, r: &OffsideResult) -> Value {
     let defender = match r.defined_by {
         homog_core::pitch::LineDefinedBy::Defender(i) => Some(i),
         _ => None,
@@ -154,7 +154,7 @@ fn verdict_json(px: Point2, r: &OffsideResult) -> Value {
     })
 }
 
-fn distances_json(scene: &Scene, cal: &PitchCalibration) -> Result<Vec<Value>> {
+pub(crate) fn distances_json(scene: &Scene, cal: &PitchCalibration) -> Result<Vec<Value>> {
     scene
         .distances
         .iter()
