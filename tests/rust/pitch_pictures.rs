@@ -1,6 +1,7 @@
 //! Tira-teima pictures: the synthetic broadcast frame, the overlay, the bird's-eye view, the
 //! line snap and the image reader's errors.
 
+use homog_core::image_io::read_image;
 use homog_core::pitch::birds_eye::{birds_eye, birds_eye_homography, BirdsEyeOptions};
 use homog_core::pitch::calibrate::{calibrate_pitch, CalibrationOptions, Click};
 use homog_core::pitch::overlay::{
@@ -11,7 +12,6 @@ use homog_core::pitch::render::{render_broadcast_frame, Figure, RenderOptions};
 use homog_core::pitch::snap::{snap_calibration, snap_to_lines, SnapOptions};
 use homog_core::pitch::synth_camera::BroadcastCamera;
 use homog_core::pitch::{Marking, Pitch};
-use homog_core::image_io::read_image;
 use homog_core::{Error, Homography, Point2};
 use image::{Rgb, RgbImage};
 

@@ -18,7 +18,6 @@
 //! cache-sized tiles, and runs bands of rows in parallel on rayon's pool (with the `rayon`
 //! feature; one after the other without it, with the same result).
 
-use std::path::Path;
 
 use image::{DynamicImage, ImageBuffer, Pixel};
 use nalgebra::{Matrix3, Vector3};
