@@ -8,4 +8,5 @@ mod props;
 mod ransac;
 mod real_data;
 mod robot;
+mod scale;
 mod solvers;

@@ -8,9 +8,9 @@ use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
     assess, cost_of, lm_forward, lmeds_search, load, normal_matrix, refit, run, spectrum, Isa,
-    LoScratch, LoopConfig, LoopResult, MagsacScorer, Matrix9, MsacScorer, ProsacSampler, RansacScorer, RobustMethod,
-    RobustOptions, RobustReport, Sampler, Scorer, Scramble, SoaData, UniformSampler,
-    POLISH_MAX_ROUNDS,
+    LoScratch, LoopConfig, LoopResult, MagsacScorer, Matrix9, MsacScorer, ProsacSampler,
+    RansacScorer, RobustMethod, RobustOptions, RobustReport, Sampler, Scorer, Scramble, SoaData,
+    UniformSampler, POLISH_MAX_ROUNDS,
 };
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 
@@ -391,11 +391,17 @@ impl Run<'_> {
             td.inverse_matrix() * Matrix3::from_row_slice(&hn) * ts.matrix(),
         )
         .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
-        // Inlier mask (input order), score (normalised frame, as the loop scored) and RMS
-        // (pixels) of the final model, whose residuals are in `scratch.r2`.
+        // Inlier mask (input order), score and RMS of the final model, whose residuals are in
+        // `scratch.r2`: the loop scores in the normalised frame, where a squared residual is
+        // `td.scale²` times the one in destination units — converted here, once.
         let inliers = scratch.inl.input_mask(order);
         let num_inliers = scratch.inl.len;
-        let (score, ss, _) = cost_of(&scratch.r2, scorer);
+        let (score_n, ss, _) = cost_of(&scratch.r2, scorer);
+        let score = if opts.method == RobustMethod::Ransac {
+            score_n // a count of outliers: no unit
+        } else {
+            score_n / (td.scale * td.scale)
+        };
         let rms = (ss / (2 * num_inliers.max(1)) as f64).sqrt() / td.scale;
         Ok(RobustReport {
             h,

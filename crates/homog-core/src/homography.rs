@@ -227,7 +227,10 @@ impl Homography {
     /// assert!((back - p).norm() < 1e-9);
     /// ```
     pub fn inverse(&self) -> Option<Homography> {
-        let inv = self.m.try_inverse()?;
+        // LU with partial pivoting, not the cofactor formula: with far-off coordinates (e.g.
+        // UTM metres, offsets 10⁶ times the data's extent) the cofactors' 2×2 differences
+        // cancel to a few digits, while LU keeps the inverse map at round-off of the data.
+        let inv = self.m.lu().try_inverse()?;
         let normalization = match self.normalization {
             Normalization::Unnormalized => Normalization::H33,
             n => n,
@@ -297,7 +300,51 @@ fn unit_norm(m: &Matrix3<f64>) -> Matrix3<f64> {
     }
 }
 
-/// Check finiteness and non-singularity of a candidate homography matrix.
+/// [`relative_determinant`] at or below which a matrix counts as singular: `4·ε` (ε = 2⁻⁵²),
+/// the size of the round-off in evaluating the determinant of a matrix whose exact determinant
+/// is 0 (its six terms are each rounded once or twice; stored rank-2 matrices measure ≤ 1.5·ε).
+/// A valid map passes far above it: pixels → UTM metres at 0.1 m/px with offsets of 5·10⁶ m
+/// measures ≈ 3·10⁻⁷; a perspective map at 10⁻⁴ units/px with offsets of 10⁷ ≈ 7·10⁻¹⁵
+/// (that extreme, an offset 10¹¹ times the scale, is the approach of the limit of the test).
+pub const SINGULAR_RELATIVE_TOLERANCE: f64 = 4.0 * f64::EPSILON;
+
+/// `|det H| / Σ|terms of det H|`: how far the six products of the determinant's expansion are
+/// from cancelling, in `[0, 1]`. Unlike `det(H/‖H‖_F)` it does not depend on the units of
+/// either image: scaling rows or columns of H (pixels ↔ metres, any `diag(s, s, 1)` on either
+/// side) scales the determinant and every term alike, and a translation of the destination
+/// (`H ← [I t; 0 1]·H`, e.g. a UTM offset) adds only terms that cancel in pairs when H is
+/// affine. A value near round-off (`≈ 1e-16`) means a relative change of the entries of that
+/// order makes H singular: the matrix is singular to working precision.
+///
+/// ```
+/// use homog_core::relative_determinant;
+/// use nalgebra::Matrix3;
+/// // pixels → UTM metres: 0.1 m/px, offsets 5·10⁵ / 5·10⁶ m
+/// let utm = Matrix3::new(0.1, 0.0, 5e5, 0.0, 0.1, 5e6, 0.0, 0.0, 1.0);
+/// assert_eq!(relative_determinant(&utm), 1.0);
+/// assert_eq!(relative_determinant(&Matrix3::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 0.0, 1.0)), 0.0);
+/// ```
+pub fn relative_determinant(m: &Matrix3<f64>) -> f64 {
+    let t = |a: (usize, usize), b: (usize, usize), c: (usize, usize)| m[a] * m[b] * m[c];
+    let terms = [
+        t((0, 0), (1, 1), (2, 2)),
+        t((0, 1), (1, 2), (2, 0)),
+        t((0, 2), (1, 0), (2, 1)),
+        -t((0, 2), (1, 1), (2, 0)),
+        -t((0, 0), (1, 2), (2, 1)),
+        -t((0, 1), (1, 0), (2, 2)),
+    ];
+    let magnitude: f64 = terms.iter().map(|v| v.abs()).sum();
+    if !(magnitude > 0.0) || !magnitude.is_finite() {
+        return 0.0;
+    }
+    // the cofactor form (one rounding per 2×2 minor) for the value, the terms for the scale
+    (m.determinant().abs() / magnitude).min(1.0)
+}
+
+/// Check finiteness and non-singularity of a candidate homography matrix: singular when
+/// [`relative_determinant`] is at most [`SINGULAR_RELATIVE_TOLERANCE`], a test that does not
+/// depend on the coordinates' units or offsets.
 pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
     if let Some(i) = m.iter().position(|v| !v.is_finite()) {
         // nalgebra iterates column-major; report the row-major index.
@@ -311,10 +358,11 @@ pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
     if !(n > 0.0) {
         return Err(Error::degenerate("the homography matrix is zero"));
     }
-    let det = (m / n).determinant();
-    if det.abs() < 1e-15 {
+    // scaled first, so that the products of the terms cannot overflow or underflow
+    let rel = relative_determinant(&(m / n));
+    if rel <= SINGULAR_RELATIVE_TOLERANCE {
         return Err(Error::degenerate(format!(
-            "the homography matrix is singular (det of the unit-norm matrix = {det:.3e})"
+            "the homography matrix is singular (|det| / Σ|terms of det| = {rel:.3e})"
         )));
     }
     Ok(())

@@ -71,7 +71,10 @@ pub struct ReadmeDoctests;
 
 pub use error::{Error, Result};
 pub use estimate::{estimate_homography, MIN_CONSENSUS};
-pub use homography::{Homography, Normalization, H33_RELATIVE_TOLERANCE};
+pub use homography::{
+    relative_determinant, Homography, Normalization, H33_RELATIVE_TOLERANCE,
+    SINGULAR_RELATIVE_TOLERANCE,
+};
 pub use normalize::Similarity;
 pub use refine::{refine_homography, Loss, Matrix9, RefineOptions, Refinement, Residual};
 pub use robust::{Degeneracy, RobustMethod, RobustOptions, RobustReport, StopReason};

@@ -96,8 +96,8 @@ pub(crate) fn search<Smp: Sampler>(
     min_threshold_sq: f64,
 ) -> (LoopResult, f64) {
     let scorer = LmedsScorer { n: d.len() };
-    let required = required_iterations(LMEDS_INLIER_RATIO, cfg.confidence, 1.0)
-        .max(cfg.min_iterations);
+    let required =
+        required_iterations(LMEDS_INLIER_RATIO, cfg.confidence, 1.0).max(cfg.min_iterations);
     let target = required.min(cfg.max_iterations);
     let (mut iterations, mut draws) = (0usize, 0usize);
     let mut best: Option<([f64; 9], f64)> = None;

@@ -58,7 +58,9 @@ pub struct RobustReport {
     pub iterations: usize,
     /// Minimal samples drawn, rejected ones included.
     pub sample_draws: usize,
-    /// The final model's cost under the method's scorer (lower is better; pixels² for MSAC).
+    /// The final model's cost under the method's scorer, summed over all correspondences
+    /// (lower is better): in destination units² (pixels² for pixel data) for MSAC, LO-RANSAC,
+    /// MAGSAC and LMedS (each outlier costs `threshold²`), the number of outliers for RANSAC.
     pub score: f64,
     /// Local-optimisation runs.
     pub lo_runs: usize,

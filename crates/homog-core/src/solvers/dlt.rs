@@ -121,6 +121,8 @@ pub(crate) fn dlt_diagnostics(
             sv[7] / sv[0]
         )));
     }
+    // singularity judged on the normalised H, independent of the data's units and offsets
+    crate::homography::check_matrix(&hn)?;
     let h = td.inverse_matrix() * hn * ts.matrix();
     Ok((Homography::from_matrix(h)?, sv))
 }

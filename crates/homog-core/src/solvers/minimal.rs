@@ -17,6 +17,7 @@ use nalgebra::Matrix3;
 
 use crate::error::{Error, Result};
 use crate::homography::Homography;
+use crate::normalize::Similarity;
 use crate::types::{validate_correspondences, Point2};
 
 /// Collinearity tolerance: a triplet is collinear when `|det| ≤ COLLINEAR_TOLERANCE · diag²`
@@ -179,8 +180,23 @@ pub fn homography_4pt(src: &[Point2], dst: &[Point2]) -> Result<Homography> {
             ),
         });
     }
-    let s: [[f64; 2]; 4] = std::array::from_fn(|i| [src[i].x, src[i].y]);
-    let d: [[f64; 2]; 4] = std::array::from_fn(|i| [dst[i].x, dst[i].y]);
+    // Solved on Hartley-normalised points (centroid at 0, RMS distance √2) and mapped back:
+    // the closed form's cross products `x_a·y_b − x_b·y_a` lose every digit of the data's
+    // extent to cancellation when the coordinates carry a large offset (e.g. UTM metres), and
+    // the checks are invariant under the similarity anyway.
+    let ts = Similarity::hartley(src, None)
+        .ok_or_else(|| Error::degenerate("all source points coincide"))?;
+    let td = Similarity::hartley(dst, None)
+        .ok_or_else(|| Error::degenerate("all destination points coincide"))?;
+    let s: [[f64; 2]; 4] = std::array::from_fn(|i| {
+        let p = ts.apply(src[i]);
+        [p.x, p.y]
+    });
+    let d: [[f64; 2]; 4] = std::array::from_fn(|i| {
+        let p = td.apply(dst[i]);
+        [p.x, p.y]
+    });
     let h = solve_4pt(&s, &d).map_err(|r| Error::degenerate(r.describe()))?;
-    Homography::from_matrix(Matrix3::from_row_slice(&h))
+    crate::homography::check_matrix(&Matrix3::from_row_slice(&h))?;
+    Homography::from_matrix(td.inverse_matrix() * Matrix3::from_row_slice(&h) * ts.matrix())
 }
