@@ -2,6 +2,7 @@
 #![allow(clippy::float_cmp, clippy::unwrap_used, missing_docs)]
 
 mod common;
+mod covariance;
 mod golden;
 mod pitch;
 mod props;

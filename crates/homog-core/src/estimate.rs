@@ -243,7 +243,7 @@ impl Run<'_> {
                 scratch,
             )
         };
-        self.polish(res, scorer, opts.threshold, scratch)
+        self.polish(&res, scorer, opts.threshold, scratch)
     }
 
     /// LMedS: the median search ([`crate::robust::LmedsScorer`]), then the polish of
@@ -270,7 +270,7 @@ impl Run<'_> {
             lmeds_search(d, &mut sampler, cfg, scratch, floor)
         };
         let threshold_px = t2.sqrt() / td.scale;
-        self.polish(res, MsacScorer { threshold_sq: t2 }, threshold_px, scratch)
+        self.polish(&res, MsacScorer { threshold_sq: t2 }, threshold_px, scratch)
     }
 
     /// From the loop's model to the report: DLT refits until the inlier set is stable, the
@@ -278,7 +278,7 @@ impl Run<'_> {
     /// threshold in pixels (the scorer's, de-normalised).
     fn polish<S: Scorer>(
         &self,
-        res: LoopResult,
+        res: &LoopResult,
         scorer: S,
         threshold_px: f64,
         scratch: &mut LoScratch,

@@ -12,9 +12,16 @@
 //! * **RMS** is the root mean square over all scalar residual components (x and y separately):
 //!   for Gaussian noise of σ px per coordinate it approaches σ.
 //! * **Covariance** is the 9×9 covariance of row-major `vec(H)` with H scaled to `h33 = 1` (its
-//!   last row and column are zero), first order: `C = σ̂² · J⁺ (JᵀJ)⁻¹ J⁺ᵀ` propagated through
-//!   the de-normalisation. [`Refinement::covariance_unit`] is the same for a noise of 1 px (use
-//!   it when σ is known, e.g. click noise, or when N = 4 leaves no degrees of freedom).
+//!   last row and column are zero), first order, as the sandwich `A⁻¹ B A⁻¹` of the fit's
+//!   estimating equations, propagated through the de-normalisation (see
+//!   `Problem::covariance`). The noise model is the mode's: [`Residual::Forward`] — noise on
+//!   the destination points only; [`Residual::Symmetric`] — the same noise on both images'
+//!   points, whose forward and backward residuals are then correlated (counted once, not
+//!   twice); a robust loss — `A` is the weighted normal matrix (`Σ Jᵀ ∂ψ/∂r J`), `B` uses the
+//!   variance of the weighted residuals ψ, with Huber's small-sample factor `K²`.
+//!   [`Refinement::covariance_unit`] is the same for a noise of 1 px per coordinate (use it
+//!   when σ is known, e.g. click noise, or when N = 4 leaves no degrees of freedom);
+//!   `covariance = sigma² · covariance_unit`.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -49,6 +56,28 @@ pub enum Loss {
 }
 
 impl Loss {
+    /// `D = ∂ψ/∂r` for `ψ = w(‖r‖²)·r` (2×2: `w·I + 2·(dw/dr²)·r rᵀ`) and the weight `w`.
+    fn dpsi(self, r: SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, f64) {
+        let r2 = r.norm_squared();
+        let (_, w) = self.eval(r2);
+        let slope = match self {
+            Loss::Squared => 0.0,
+            Loss::Huber(k) => {
+                let n = r2.sqrt();
+                if n <= k {
+                    0.0
+                } else {
+                    -k / (2.0 * n * r2)
+                }
+            }
+            Loss::Cauchy(k) => -w * w / (k * k),
+        };
+        (
+            SMatrix::<f64, 2, 2>::identity() * w + r * r.transpose() * (2.0 * slope),
+            w,
+        )
+    }
+
     /// `ρ(r²)` and the IRLS weight `ρ'(r²)` (`2ρ'` for the quadratic normalised to 1).
     fn eval(self, r2: f64) -> (f64, f64) {
         match self {
@@ -102,7 +131,12 @@ pub struct Refinement {
     pub initial_rms: f64,
     /// RMS of the residual components at the end (pixels).
     pub rms: f64,
-    /// σ̂, the residual standard deviation `sqrt(SSR / (m − 8))` (0 when `m = 8`).
+    /// σ̂, the estimated noise per coordinate, pixels, over `2N − 8` degrees of freedom (0
+    /// when N = 4): forward — `sqrt(SSR / (2N − 8))`; symmetric — from the forward residuals
+    /// whitened by their covariance `I + AAᵀ` (A the map's 2×2 Jacobian at the point), i.e.
+    /// the noise σ of each image's points, not the RMS of the stacked residuals; with a robust
+    /// loss — the same of the weighted residuals `ψ = w·r` (the variance the covariance needs;
+    /// below σ when the loss down-weights points).
     pub sigma: f64,
     /// Covariance of row-major vec(H) at `h33 = 1` for the estimated noise σ̂.
     pub covariance: Matrix9,
@@ -110,7 +144,9 @@ pub struct Refinement {
     pub covariance_unit: Matrix9,
     /// LM iterations taken.
     pub iterations: usize,
-    /// Whether the cost converged before `max_iterations`.
+    /// Whether the fit reached a minimum before `max_iterations`: the relative cost decrease
+    /// (or the predicted one) fell below `tolerance`, or the gradient vanished. False when the
+    /// iterations ran out or when no damping of the step lowered the cost.
     pub converged: bool,
 }
 
@@ -279,21 +315,7 @@ pub fn refine_homography(
     opts: &RefineOptions,
 ) -> Result<Refinement> {
     validate_correspondences(src, dst, 4)?;
-    if opts.max_iterations == 0 {
-        return Err(Error::InvalidOption {
-            name: "max_iterations",
-            reason: "must be at least 1".into(),
-        });
-    }
-    match opts.loss {
-        Loss::Huber(k) | Loss::Cauchy(k) if !(k > 0.0 && k.is_finite()) => {
-            return Err(Error::InvalidOption {
-                name: "loss",
-                reason: format!("the loss scale must be positive and finite, got {k}"),
-            })
-        }
-        _ => {}
-    }
+    validate_options(opts)?;
     let ts = Similarity::hartley(src, None)
         .ok_or_else(|| Error::degenerate("all source points coincide"))?;
     let td = Similarity::hartley(dst, None)
@@ -315,12 +337,71 @@ pub fn refine_homography(
         })
         .unwrap_or(8);
     hn /= hn[(kf / 3, kf % 3)];
-    let free: Vec<usize> = (0..9).filter(|&i| i != kf).collect();
+    let free: [usize; 8] = std::array::from_fn(|i| if i < kf { i } else { i + 1 });
 
-    let mut cur = prob.eval(&hn, true).ok_or_else(|| {
+    let start = prob.eval(&hn, true).ok_or_else(|| {
         Error::degenerate("a point maps to infinity under the initial homography")
     })?;
-    let initial_rms = (cur.ssr / cur.m as f64).sqrt();
+    let initial_rms = (start.ssr / start.m as f64).sqrt();
+    let fit = lm_iterate(&prob, hn, start, &free);
+    let hn = fit.hn;
+    let h_orig = td.inverse_matrix() * hn * ts.matrix();
+    let h = Homography::from_matrix(h_orig)?;
+    let rms = (fit.cur.ssr / fit.cur.m as f64).sqrt();
+
+    let cov = prob.covariance(&hn, &free)?;
+    let covariance_unit = denormalised_covariance(&cov.unit, &h_orig, &h, &ts, &td);
+    if covariance_unit.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Numerical {
+            stage: "covariance",
+        });
+    }
+    Ok(Refinement {
+        h,
+        initial_rms,
+        rms,
+        sigma: cov.sigma,
+        covariance: covariance_unit * (cov.sigma * cov.sigma),
+        covariance_unit,
+        iterations: fit.iterations,
+        converged: fit.converged,
+    })
+}
+
+/// The option checks of [`refine_homography`].
+fn validate_options(opts: &RefineOptions) -> Result<()> {
+    if opts.max_iterations == 0 {
+        return Err(Error::InvalidOption {
+            name: "max_iterations",
+            reason: "must be at least 1".into(),
+        });
+    }
+    match opts.loss {
+        Loss::Huber(k) | Loss::Cauchy(k) if !(k > 0.0 && k.is_finite()) => {
+            Err(Error::InvalidOption {
+                name: "loss",
+                reason: format!("the loss scale must be positive and finite, got {k}"),
+            })
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Where the LM iteration ended.
+struct Fit {
+    /// The normalised H (entry `kf` fixed to 1).
+    hn: Matrix3<f64>,
+    /// Its normal equations.
+    cur: Normal,
+    iterations: usize,
+    /// The cost's relative decrease (or the predicted one) fell below the tolerance, or the
+    /// gradient vanished; false when `max_iterations` ran out or no damping gave a decrease.
+    converged: bool,
+}
+
+/// Levenberg–Marquardt on the 8 `free` entries of `hn`, from its normal equations `cur`.
+fn lm_iterate(prob: &Problem<'_>, mut hn: Matrix3<f64>, mut cur: Normal, free: &[usize; 8]) -> Fit {
+    let opts = prob.opts;
     let mut lambda = 1e-3;
     let mut iterations = 0;
     let mut converged = false;
@@ -371,45 +452,183 @@ pub fn refine_homography(
                 _ => lambda *= 10.0,
             }
         }
-        if !improved || converged {
-            converged = true;
+        // every damping failed to lower the cost: stuck, not converged
+        if converged || !improved {
             break;
         }
     }
+    Fit {
+        hn,
+        cur,
+        iterations,
+        converged,
+    }
+}
 
-    let h_orig = td.inverse_matrix() * hn * ts.matrix();
-    let h = Homography::from_matrix(h_orig)?;
-    let rms = (cur.ssr / cur.m as f64).sqrt();
-    let dof = cur.m.saturating_sub(8);
-    let sigma = if dof > 0 {
-        (cur.ssr / dof as f64).sqrt()
-    } else {
-        0.0
-    };
+/// The covariance of the free entries in the normalised frame (9×9, the fixed entry's row and
+/// column zero) for a unit noise, and the estimated noise σ̂ (see [`Problem::covariance`]).
+struct Covariance {
+    unit: Matrix9,
+    sigma: f64,
+}
 
-    // Unweighted Gauss–Newton normal matrix for the covariance.
-    let plain = RefineOptions {
-        loss: Loss::Squared,
-        ..*opts
-    };
-    let plain_prob = Problem {
-        opts: &plain,
-        ..prob
-    };
-    let nrm = plain_prob.eval(&hn, true).ok_or(Error::Numerical {
-        stage: "covariance",
-    })?;
-    let a = SMatrix::<f64, 8, 8>::from_fn(|i, j| nrm.jtj[(free[i], free[j])]);
-    let c8 = a
-        .try_inverse()
-        .ok_or_else(|| Error::degenerate("the refinement's normal matrix is singular"))?;
-    let mut cn = Matrix9::zeros();
-    for (i, &ki) in free.iter().enumerate() {
-        for (j, &kj) in free.iter().enumerate() {
-            cn[(ki, kj)] = c8[(i, j)];
+impl Problem<'_> {
+    /// First-order covariance of the estimate, as the sandwich `A⁻¹ B A⁻¹` of the estimating
+    /// equations `Σ Jᵢᵀ ψᵢ = 0` (ψ = w·r, the loss's weighted residual, per residual block):
+    ///
+    /// * `A = Σ Jᵢᵀ Dᵢ Jᵢ` with `Dᵢ = ∂ψ/∂r = w·I + 2·(dw/dr²)·r rᵀ` (plain least squares: I,
+    ///   so `A = JᵀJ`; Huber beyond its scale: `(k/‖r‖)(I − r̂r̂ᵀ)`);
+    /// * `B = Σ Jᵢᵀ Sᵢ Jᵢ`, `Sᵢ` the covariance of a correspondence's residuals for a noise of
+    ///   1 px per coordinate: forward — the destination point's noise, `I`; symmetric — both
+    ///   points' noise, which the forward `f ≈ Aᵢeₓ − e_y` and backward `b ≈ Bᵢe_y − eₓ`
+    ///   residuals share (`Aᵢ`, `Bᵢ` the 2×2 Jacobians of the forward and backward maps):
+    ///   `S = [[I + AAᵀ, −(A + Bᵀ)], [−(Aᵀ + B), I + BBᵀ]]`, nearly rank 2 — the two residuals
+    ///   are not independent;
+    /// * σ̂² from the forward residuals whitened by their covariance (`I` forward, `I + AAᵀ`
+    ///   symmetric), of ψ with a robust loss (Huber's variance of ψ), over `2N − 8` degrees of
+    ///   freedom (0 when `N = 4`).
+    fn covariance(&self, hn: &Matrix3<f64>, free: &[usize; 8]) -> Result<Covariance> {
+        let symmetric = self.opts.residual == Residual::Symmetric;
+        let g = if symmetric {
+            hn.try_inverse().ok_or(Error::Numerical {
+                stage: "covariance",
+            })?
+        } else {
+            Matrix3::identity()
+        };
+        let mut a = SMatrix::<f64, 8, 8>::zeros();
+        let mut b = SMatrix::<f64, 8, 8>::zeros();
+        let mut whitened = 0.0;
+        let mut slopes = Vec::with_capacity(2 * self.src.len());
+        for (p, y) in self.src.iter().zip(&self.dst) {
+            let fwd = Block::of(hn, p, y, self.inv_d, self.inv_s, free);
+            let (df, wf) = self.opts.loss.dpsi(fwd.r);
+            a += fwd.j.transpose() * df * fwd.j;
+            slopes.push(df);
+            let psi_f = fwd.r * wf;
+            if symmetric {
+                let bwd = Block::of(&g, y, p, self.inv_s, self.inv_d, free);
+                // d r_b / d h = −(d r_b / d g)·(d g / d h), d g / d h_jk = −G[:, j] G[k, :]
+                let jb = bwd.jacobian_through_inverse(&g, free);
+                let (db, _) = self.opts.loss.dpsi(bwd.r);
+                a += jb.transpose() * db * jb;
+                slopes.push(db);
+                let (fa, ba) = (fwd.dmap, bwd.dmap);
+                let i2 = SMatrix::<f64, 2, 2>::identity();
+                let sff = i2 + fa * fa.transpose();
+                let sbb = i2 + ba * ba.transpose();
+                let sfb = -(fa + ba.transpose());
+                b += fwd.j.transpose() * sff * fwd.j
+                    + jb.transpose() * sbb * jb
+                    + fwd.j.transpose() * sfb * jb
+                    + jb.transpose() * sfb.transpose() * fwd.j;
+                let c = sff.try_inverse().ok_or(Error::Numerical {
+                    stage: "covariance",
+                })?;
+                whitened += (psi_f.transpose() * c * psi_f)[(0, 0)];
+            } else {
+                b += fwd.j.transpose() * fwd.j;
+                whitened += psi_f.norm_squared();
+            }
+        }
+        let ai = a
+            .try_inverse()
+            .ok_or_else(|| Error::degenerate("the refinement's normal matrix is singular"))?;
+        let c8 = ai * b * ai * huber_correction(&slopes).powi(2);
+        let mut unit = Matrix9::zeros();
+        for (i, &ki) in free.iter().enumerate() {
+            for (j, &kj) in free.iter().enumerate() {
+                unit[(ki, kj)] = 0.5 * (c8[(i, j)] + c8[(j, i)]);
+            }
+        }
+        let dof = (2 * self.src.len()).saturating_sub(8);
+        let sigma = if dof > 0 {
+            (whitened / dof as f64).sqrt()
+        } else {
+            0.0
+        };
+        Ok(Covariance { unit, sigma })
+    }
+}
+
+/// One forward residual block `r = (π(M·p) − y)·inv` (pixels) with its Jacobian over the 8
+/// free entries of M and the 2×2 Jacobian of the map itself in pixels per pixel.
+struct Block {
+    r: SVector<f64, 2>,
+    j: SMatrix<f64, 2, 8>,
+    dmap: SMatrix<f64, 2, 2>,
+    /// `π(M·p)` in normalised coordinates, and `p`.
+    ab: [f64; 2],
+    iw: f64,
+    p: Vector3<f64>,
+    inv_out: f64,
+}
+
+impl Block {
+    /// `inv_out` is 1/(scale of the output side), `inv_in` 1/(scale of the input side).
+    fn of(
+        m: &Matrix3<f64>,
+        p: &Vector3<f64>,
+        y: &Vector3<f64>,
+        inv_out: f64,
+        inv_in: f64,
+        free: &[usize; 8],
+    ) -> Block {
+        let q = m * p;
+        let iw = 1.0 / q.z;
+        let (a, b) = (q.x * iw, q.y * iw);
+        let r = SVector::<f64, 2>::new((a - y.x) * inv_out, (b - y.y) * inv_out);
+        let full = |row: usize, col: usize| -> f64 {
+            let (jr, k) = (col / 3, col % 3);
+            let v = if jr == row {
+                p[k]
+            } else if jr == 2 {
+                -[a, b][row] * p[k]
+            } else {
+                0.0
+            };
+            v * iw * inv_out
+        };
+        let j = SMatrix::<f64, 2, 8>::from_fn(|row, c| full(row, free[c]));
+        let k = iw * inv_out / inv_in;
+        let dmap =
+            SMatrix::<f64, 2, 2>::from_fn(|row, c| (m[(row, c)] - [a, b][row] * m[(2, c)]) * k);
+        Block {
+            r,
+            j,
+            dmap,
+            ab: [a, b],
+            iw,
+            p: *p,
+            inv_out,
         }
     }
-    // vec(H') = K vec(Hn), H' = Td⁻¹ Hn Ts.
+
+    /// This block's Jacobian over the free entries of H when it was evaluated at `g = H⁻¹`:
+    /// `∂G/∂h_jk = −G[:, j]·G[k, :]`, so `∂q/∂h_jk = −G[:, j]·(G·p)_k`.
+    fn jacobian_through_inverse(&self, g: &Matrix3<f64>, free: &[usize; 8]) -> SMatrix<f64, 2, 8> {
+        let gq = g * self.p;
+        let [a, b] = self.ab;
+        let inv_out = self.inv_out;
+        SMatrix::<f64, 2, 8>::from_fn(|row, c| {
+            let col = free[c];
+            let (jr, k) = (col / 3, col % 3);
+            let d = [g[(0, jr)] - a * g[(2, jr)], g[(1, jr)] - b * g[(2, jr)]][row];
+            -d * gq[k] * self.iw * inv_out
+        })
+    }
+}
+
+/// The normalised frame's covariance `cn` of `vec(Hn)` carried to `vec(H)` of the returned
+/// homography: `H' = Td⁻¹ Hn Ts` is linear in `Hn` (`vec(H') = K vec(Hn)`), then the
+/// Jacobian of the normalisation (`h33 = 1`, or unit norm).
+fn denormalised_covariance(
+    cn: &Matrix9,
+    h_orig: &Matrix3<f64>,
+    h: &Homography,
+    ts: &Similarity,
+    td: &Similarity,
+) -> Matrix9 {
     let tdi = td.inverse_matrix();
     let tsm = ts.matrix();
     let k = Matrix9::from_fn(|row, col| {
@@ -432,27 +651,38 @@ pub fn refine_homography(
         (Matrix9::identity() - u * u.transpose()) / nn
     };
     let jmap = gmat * k;
-    let covariance_unit = jmap * cn * jmap.transpose();
-    let mut covariance_unit = (covariance_unit + covariance_unit.transpose()) * 0.5;
+    let c = jmap * cn * jmap.transpose();
+    let mut c = (c + c.transpose()) * 0.5;
     if h.normalization() == Normalization::H33 {
         for i in 0..9 {
-            covariance_unit[(8, i)] = 0.0;
-            covariance_unit[(i, 8)] = 0.0;
+            c[(8, i)] = 0.0;
+            c[(i, 8)] = 0.0;
         }
     }
-    if covariance_unit.iter().any(|v| !v.is_finite()) {
-        return Err(Error::Numerical {
-            stage: "covariance",
-        });
+    c
+}
+
+/// Huber's small-sample correction `K = 1 + (p/m)·Var(ψ')/E(ψ')²` of an M-estimator's
+/// covariance (Huber, *Robust Statistics*, 1981, §7.6), `p = 8` parameters, the `ψ'` being the
+/// eigenvalues of the residual blocks' `D = ∂ψ/∂r` (`m` of them): 1 for plain least squares
+/// (every `ψ' = 1`), above 1 when the loss down-weights part of the points, whose residuals
+/// then pull the estimate less than the first-order sandwich assumes.
+fn huber_correction(slopes: &[SMatrix<f64, 2, 2>]) -> f64 {
+    let eig: Vec<f64> = slopes
+        .iter()
+        .flat_map(|d| {
+            // symmetric 2×2: mean ± sqrt(((a − c)/2)² + b²)
+            let (a, b, c) = (d[(0, 0)], 0.5 * (d[(0, 1)] + d[(1, 0)]), d[(1, 1)]);
+            let (m, r) = (0.5 * (a + c), (0.25 * (a - c) * (a - c) + b * b).sqrt());
+            [m + r, m - r]
+        })
+        .collect();
+    let m = eig.len() as f64;
+    let mean = eig.iter().sum::<f64>() / m;
+    let var = eig.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / m;
+    if mean > 0.0 {
+        1.0 + (8.0 / m) * var / (mean * mean)
+    } else {
+        1.0
     }
-    Ok(Refinement {
-        h,
-        initial_rms,
-        rms,
-        sigma,
-        covariance: covariance_unit * (sigma * sigma),
-        covariance_unit,
-        iterations,
-        converged,
-    })
 }
