@@ -3,6 +3,7 @@
 
 mod common;
 mod covariance;
+mod duplicates;
 mod golden;
 mod pitch;
 mod props;

@@ -122,8 +122,10 @@ fn homogr_seed_sweep() {
     }
     assert!(over.is_empty(), "median over 24 seeds above 5 px: {over:?}");
     eprintln!("runs above 5 px: {total_bad} of {}", 24 * pairs.len());
-    // Measured 4 of 384 with the default method (10 before the Tukey-weighted LM polish).
+    // Measured 9 of 384 with the default method, all BruggeTower: 16 of its 78 matches repeat
+    // another exactly and count once (they weighed 2–3× in the fit and the support before,
+    // which gave 4 of 384).
     if method == RobustMethod::default() {
-        assert!(total_bad <= 8, "{total_bad} runs above 5 px");
+        assert!(total_bad <= 10, "{total_bad} runs above 5 px");
     }
 }

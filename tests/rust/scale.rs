@@ -109,7 +109,6 @@ fn frames() -> Vec<Frame> {
 /// estimate in pixels: the mean distance, mapped back to destination pixels, between the
 /// estimate's and the truth's images of the source points.
 struct Scaled {
-    fs: Frame,
     fd: Frame,
     src: Vec<Point2>,
     dst: Vec<Point2>,
@@ -121,7 +120,6 @@ impl Scaled {
         let truth =
             Homography::from_matrix(fd.matrix() * truth_px().matrix() * fs.inverse()).unwrap();
         Scaled {
-            fs,
             fd,
             src: src_px.iter().map(|p| fs.apply(*p)).collect(),
             dst: dst_px.iter().map(|p| fd.apply(*p)).collect(),

@@ -17,6 +17,20 @@ pub enum Error {
         /// How many were given.
         got: usize,
     },
+    /// Enough correspondences, but too few distinct ones: the rest repeat a pair exactly
+    /// (same source and destination coordinates), which adds no evidence.
+    #[error(
+        "too few distinct points: need at least {needed}, got {distinct} distinct among {given} \
+         (the others are duplicates)"
+    )]
+    TooFewDistinct {
+        /// How many distinct correspondences the method needs.
+        needed: usize,
+        /// How many distinct ones were given.
+        distinct: usize,
+        /// How many were given, duplicates included.
+        given: usize,
+    },
     /// Source and destination (or weights, or quality) have different lengths.
     #[error("length mismatch: {what} has {got} entries, expected {expected}")]
     LengthMismatch {

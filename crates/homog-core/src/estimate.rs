@@ -61,12 +61,91 @@ pub fn estimate_homography(
     if let Some(q) = opts.quality {
         check_per_point(q, src.len(), "quality", false)?;
     }
+    if let Some(dup) = Duplicates::find(src, dst) {
+        return dup.estimate(src, dst, opts);
+    }
     // Buffers are reused across calls on the same thread: fresh N-sized allocations on every
     // call cost page faults once glibc has returned the heap top to the OS.
     WORKSPACE.with(|cell| match cell.try_borrow_mut() {
         Ok(mut ws) => solve(src, dst, opts, &mut ws),
         Err(_) => solve(src, dst, opts, &mut Workspace::default()),
     })
+}
+
+/// Repeated correspondences (the same source and destination coordinates, bit for bit, ±0
+/// alike). A copy adds no evidence, so support, the termination's inlier ratio and the
+/// consensus verdict must count each pair once: the estimate runs on the distinct pairs (a
+/// copy's PROSAC quality is the best of its copies'), and every copy of an inlier is marked in
+/// the mask while `num_inliers` counts it once.
+struct Duplicates {
+    /// For each input, the index of its pair among the distinct ones.
+    slot: Vec<usize>,
+    /// The input index of each distinct pair's first occurrence.
+    first: Vec<usize>,
+}
+
+impl Duplicates {
+    /// `None` when every pair is distinct — decided by sorting one 64-bit hash a pair (the
+    /// common case costs that sort, once per call); otherwise the exact grouping.
+    fn find(src: &[Point2], dst: &[Point2]) -> Option<Duplicates> {
+        let key = |i: usize| -> [u64; 4] {
+            // + 0.0 maps −0.0 to +0.0 (equal values, different bits)
+            [src[i].x, src[i].y, dst[i].x, dst[i].y].map(|v| (v + 0.0).to_bits())
+        };
+        let hash = |k: [u64; 4]| {
+            k.iter().fold(0x243F_6A88_85A3_08D3u64, |h, &v| {
+                (h ^ v).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(29)
+            })
+        };
+        let mut hashes: Vec<u64> = (0..src.len()).map(|i| hash(key(i))).collect();
+        hashes.sort_unstable();
+        if hashes.windows(2).all(|w| w[0] != w[1]) {
+            return None;
+        }
+        let mut seen = std::collections::HashMap::with_capacity(src.len());
+        let mut first = Vec::new();
+        let slot = (0..src.len())
+            .map(|i| {
+                *seen.entry(key(i)).or_insert_with(|| {
+                    first.push(i);
+                    first.len() - 1
+                })
+            })
+            .collect();
+        (first.len() < src.len()).then_some(Duplicates { slot, first })
+    }
+
+    /// [`estimate_homography`] on the distinct pairs, the mask expanded to every input.
+    fn estimate(
+        &self,
+        src: &[Point2],
+        dst: &[Point2],
+        opts: &RobustOptions<'_>,
+    ) -> Result<RobustReport> {
+        if self.first.len() < 4 {
+            return Err(Error::TooFewDistinct {
+                needed: 4,
+                distinct: self.first.len(),
+                given: src.len(),
+            });
+        }
+        let s: Vec<Point2> = self.first.iter().map(|&i| src[i]).collect();
+        let d: Vec<Point2> = self.first.iter().map(|&i| dst[i]).collect();
+        let quality: Option<Vec<f64>> = opts.quality.map(|q| {
+            let mut best = vec![f64::NEG_INFINITY; self.first.len()];
+            for (&k, &v) in self.slot.iter().zip(q) {
+                best[k] = best[k].max(v);
+            }
+            best
+        });
+        let o = RobustOptions {
+            quality: quality.as_deref(),
+            ..*opts
+        };
+        let mut r = estimate_homography(&s, &d, &o)?;
+        r.inliers = self.slot.iter().map(|&k| r.inliers[k]).collect();
+        Ok(r)
+    }
 }
 
 /// The loop's data (`d` and `rows` ← scrambled, normalised rows), the two similarities and
@@ -372,7 +451,7 @@ impl Run<'_> {
                 threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
             };
             scratch.inl_alt.gather(isa, d, &scratch.r2, tukey);
-            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS, false) {
+            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS) {
                 // keep the polished model unless it loses more than 1 % of the inliers (points
                 // at the threshold come and go)
                 let count = scratch.inl.len;

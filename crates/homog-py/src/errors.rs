@@ -134,7 +134,9 @@ pub fn to_py_err(e: Error) -> PyErr {
     match e {
         Error::Degenerate { .. } => DegenerateError::new_err(message),
         Error::NoConsensus { .. } => NoConsensusError::new_err(message),
-        Error::TooFewPoints { .. } => TooFewPointsError::new_err(message),
+        Error::TooFewPoints { .. } | Error::TooFewDistinct { .. } => {
+            TooFewPointsError::new_err(message)
+        }
         Error::LengthMismatch { .. } => LengthMismatchError::new_err(message),
         Error::NonFinite { .. } => NonFiniteError::new_err(message),
         Error::AtInfinity { .. } => AtInfinityError::new_err(message),

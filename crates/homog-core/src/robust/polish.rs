@@ -223,15 +223,14 @@ fn normal_equations(t: &[f64; SUMS]) -> (nalgebra::SMatrix<f64, 8, 8>, nalgebra:
 
 /// Polish `h` (normalised frame, any scale) by `iterations` LM steps on the points' weighted
 /// forward error. Returns `h` with `h33 = 1`, or `None` when `h33` is (near) zero, the inliers are
-/// fewer than 5 or no step lowered the cost. With `check_last == false` the last step is
-/// taken without evaluating its cost (a pass over the points), for a caller that tests the
-/// result itself.
+/// fewer than 5 or no step lowered the cost. Every step, the last included, is accepted only
+/// if it lowers the weighted cost (a step that raises it is retried with more damping, or
+/// dropped).
 pub(crate) fn lm_forward(
     isa: Isa,
     inl: &Inliers,
     h: &[f64; 9],
     iterations: usize,
-    check_last: bool,
 ) -> Option<[f64; 9]> {
     let scale = h.iter().map(|v| v.abs()).fold(0.0, f64::max);
     if inl.len < 5 || !(h[8].abs() > 1e-8 * scale) {
@@ -252,11 +251,6 @@ pub(crate) fn lm_forward(
         if cand.iter().any(|v| !v.is_finite()) {
             lambda *= 10.0;
             continue;
-        }
-        if last && !check_last {
-            p = cand;
-            improved = true;
-            break;
         }
         let tc = sums(isa, inl, &cand, last);
         let cost_c = tc[SUMS - 1];
@@ -354,7 +348,7 @@ mod tests {
                     assert!((x - y).abs() <= 1e-9 * scale, "{dense:?} vs {block:?}");
                 }
             }
-            let h = lm_forward(isa, inl, &start, 6, true).unwrap();
+            let h = lm_forward(isa, inl, &start, 6).unwrap();
             for (a, b) in h.iter().zip(&truth) {
                 assert!((a - b).abs() < 1e-7, "{h:?}");
             }

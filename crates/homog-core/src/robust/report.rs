@@ -50,9 +50,12 @@ pub struct Degeneracy {
 pub struct RobustReport {
     /// The homography, `x_dst ~ H · x_src`, `h33 = 1` (or unit norm, see its normalization).
     pub h: Homography,
-    /// Inlier mask, one entry per input correspondence (forward error < threshold under `h`).
+    /// Inlier mask, one entry per input correspondence (forward error < threshold under `h`;
+    /// every copy of a repeated pair is marked alike).
     pub inliers: Vec<bool>,
-    /// Number of `true` entries in `inliers`.
+    /// Number of distinct correspondences among the inliers: the number of `true` entries in
+    /// `inliers`, except that a pair repeated exactly (same source and destination
+    /// coordinates) counts once — copies add no evidence.
     pub num_inliers: usize,
     /// Hypotheses scored (samples rejected by the sample checks excluded).
     pub iterations: usize,
