@@ -287,3 +287,61 @@ fn singular_matrices_are_still_refused_at_any_scale() {
         assert!(Homography::from_matrix(m).is_err(), "{f:?}");
     }
 }
+
+mod props {
+    use super::{allowance, Frame, Scaled};
+    use homog_core::{homography_dlt, Point2};
+    use proptest::prelude::*;
+
+    /// A frame far outside the 1280×720 pixel frame: scale 10⁻⁴…10⁴, offsets up to ±10⁷.
+    fn frame() -> impl Strategy<Value = Frame> {
+        (-4.0f64..4.0, -1e7f64..1e7, -1e7f64..1e7).prop_map(|(e, a, b)| Frame {
+            s: 10f64.powf(e),
+            o: [a, b],
+        })
+    }
+
+    fn points(n: usize) -> impl Strategy<Value = Vec<Point2>> {
+        prop::collection::vec((0.0f64..1280.0, 0.0f64..720.0), n)
+            .prop_map(|v| v.into_iter().map(|(x, y)| Point2::new(x, y)).collect())
+    }
+
+    /// Round-off of evaluating a far-off H itself, destination pixels: the output carries
+    /// `ε·|o_d|/s_d` of rounding, amplified by the cancellation in `w = h₃₁x + h₃₂y + h₃₃`, whose
+    /// terms are `|o_s|/(s_s·1280)` times the perspective part (≈ 0.1 over the frame).
+    fn evaluation_roundoff(fs: Frame, fd: Frame) -> f64 {
+        let out = (fd.o[0].abs() + fd.o[1].abs()) / fd.s + 2000.0;
+        let cancel = 1.0 + 0.1 * (fs.o[0].abs() + fs.o[1].abs()) / (fs.s * 1280.0);
+        8.0 * f64::EPSILON * out * cancel
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        /// Exact data in any frames on either side: the DLT recovers the map to round-off of
+        /// the offset coordinates, measured in destination pixels.
+        #[test]
+        fn dlt_is_exact_in_any_frames(
+            far in frame(),
+            e in -4.0f64..4.0,
+            to_far in any::<bool>(),
+            src in points(12),
+        ) {
+            // one side far off (pixels → UTM or UTM → pixels), the other scaled only: both
+            // sides at 10⁷ offsets and extreme scales multiply past what an f64 H represents
+            let near = Frame { s: 10f64.powf(e), o: [0.0, 0.0] };
+            let (fs, fd) = if to_far { (near, far) } else { (far, near) };
+            let dst: Vec<Point2> = src.iter().map(|p| super::truth_px().map(*p)).collect();
+            let p = Scaled::new(&src, &dst, fs, fd);
+            let h = homography_dlt(&p.src, &p.dst, None).unwrap();
+            let e = p.error_px(&h);
+            let tol = allowance(&[fs, fd]) + evaluation_roundoff(fs, fd);
+            prop_assert!(e <= tol, "{:?} {:?}: {} (tol {})", fs, fd, e, tol);
+            // and its inverse maps back
+            let inv = h.inverse().unwrap();
+            let back = fs.back(inv.map(p.dst[0]));
+            let tol_back = allowance(&[fs, fd]) + evaluation_roundoff(fd, fs);
+            prop_assert!((back - src[0]).norm() <= 10.0 * tol_back);
+        }
+    }
+}
