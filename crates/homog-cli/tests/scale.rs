@@ -4,6 +4,7 @@
 
 #![allow(clippy::unwrap_used, missing_docs)]
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -63,10 +64,10 @@ fn utm_homography_file_projects_and_inverts() {
     let d = dir();
     let h = utm();
     let hfile = d.join("H_utm.txt");
-    let text: String = h
-        .iter()
-        .map(|r| format!("{:?} {:?} {:?}\n", r[0], r[1], r[2]))
-        .collect();
+    let mut text = String::new();
+    for r in &h {
+        writeln!(text, "{:?} {:?} {:?}", r[0], r[1], r[2]).unwrap();
+    }
     std::fs::write(&hfile, text).unwrap();
     let pts = d.join("px.txt");
     std::fs::write(&pts, "0 0\n320 240\n640 480\n").unwrap();
@@ -126,13 +127,15 @@ fn solve_finds_the_pixel_to_utm_map() {
         .filter(|l| !l.starts_with('#') && !l.starts_with('x'))
     {
         let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
-        out += &format!(
-            "{:?} {:?} {:?} {:?}\n",
+        writeln!(
+            out,
+            "{:?} {:?} {:?} {:?}",
             v[0],
             v[1],
             S * v[2] + O[0],
             S * v[3] + O[1]
-        );
+        )
+        .unwrap();
     }
     let f = d.join("matches_utm.txt");
     std::fs::write(&f, out).unwrap();
