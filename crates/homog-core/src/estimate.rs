@@ -39,7 +39,9 @@ const POLISH_LM_ITERATIONS: usize = 1;
 /// Returns the homography (`h33 = 1`), the inlier mask and the loop's statistics. Errors:
 /// input errors; [`Error::Degenerate`] when the data (or the consensus set) do not determine
 /// a homography — all points on a line, a (nearly) collinear or concentrated consensus, or no
-/// minimal sample passing the checks; [`Error::NoConsensus`] when no model has enough support.
+/// minimal sample passing the checks; [`Error::NoConsensus`] when no model has enough support;
+/// [`Error::TooFewDistinct`] when fewer than 4 pairs remain once exact repeats count once
+/// (copies add no evidence: see [`RobustReport::num_inliers`]).
 ///
 /// ```
 /// use homog_core::{estimate_homography, Homography, Point2, RobustOptions};
