@@ -4,7 +4,7 @@
 
 use homog_core::{
     estimate_homography, homography_4pt, homography_dlt, refine_homography, Homography, Point2,
-    RefineOptions, RobustOptions,
+    RefineOptions, RobustMethod, RobustOptions,
 };
 use nalgebra::Matrix3;
 
@@ -212,9 +212,22 @@ fn minimal_solver_is_exact_at_any_scale() {
 
 #[test]
 fn robust_estimate_matches_the_centred_problem_at_any_scale() {
+    for method in [
+        RobustMethod::default(),
+        RobustMethod::Magsac,
+        RobustMethod::Lmeds,
+    ] {
+        robust_matches_the_centred_problem(method);
+    }
+}
+
+fn robust_matches_the_centred_problem(method: RobustMethod) {
     let (s, d) = problem_px(300, 0.5, 90, 23);
     let base = Scaled::new(&s, &d, IDENTITY, IDENTITY);
-    let opts = RobustOptions::default();
+    let opts = RobustOptions {
+        method,
+        ..RobustOptions::default()
+    };
     let r0 = estimate_homography(&base.src, &base.dst, &opts).unwrap();
     let e0 = base.error_px(&r0.h);
     let mut worst: f64 = 0.0;
@@ -230,24 +243,25 @@ fn robust_estimate_matches_the_centred_problem_at_any_scale() {
         let tol = allowance(&[fs, fd]).max(1e-6);
         assert!(
             (e - e0).abs() <= tol,
-            "{fs:?} {fd:?}: {e} vs {e0} (tol {tol})"
+            "{method:?} {fs:?} {fd:?}: {e} vs {e0} (tol {tol})"
         );
-        assert_eq!(r.inliers, r0.inliers, "{fs:?} {fd:?}");
+        assert_eq!(r.inliers, r0.inliers, "{method:?} {fs:?} {fd:?}");
         // score is in destination units² (pixels² × s²), RMS in destination units
+        // (relative to the round-off of the inputs: LMedS's threshold follows their median)
         let rel = (r.score / (fd.s * fd.s) - r0.score).abs() / r0.score;
         assert!(
-            rel < 1e-6,
-            "score {fs:?} {fd:?}: {} vs {}",
+            rel < 1e-6 + 1e-2 * tol,
+            "score {method:?} {fs:?} {fd:?}: {} vs {}",
             r.score / (fd.s * fd.s),
             r0.score
         );
         assert!(
-            (r.rms / fd.s - r0.rms).abs() < 1e-6 * r0.rms.max(1.0),
-            "rms {fs:?} {fd:?}"
+            (r.rms / fd.s - r0.rms).abs() < (1e-6 + 1e-2 * tol) * r0.rms.max(1.0),
+            "rms {method:?} {fs:?} {fd:?}"
         );
         worst = worst.max((e - e0).abs());
     }
-    eprintln!("robust: centred error {e0:.4} px, worst deviation {worst:.2e} px");
+    eprintln!("robust {method:?}: centred error {e0:.4} px, worst deviation {worst:.2e} px");
 }
 
 #[test]

@@ -280,9 +280,11 @@ fn solve(
     }
 }
 
-/// The floor of the threshold LMedS derives from its median, pixels: exact data have a median
-/// of 0, and a zero threshold would make every point an outlier.
-const LMEDS_MIN_THRESHOLD: f64 = 1e-3;
+/// The floor of the threshold LMedS derives from its median, in the normalised destination
+/// frame (RMS distance √2 from the centroid): exact data have a median of 0, and a zero
+/// threshold would make every point an outlier. Relative to the data's spread, so that it
+/// means the same in any units: 1e-3 px on points spread like a 1280×720 image.
+const LMEDS_MIN_THRESHOLD_NORMALISED: f64 = 2.4e-6;
 
 /// Everything the loop and the polish need, resolved once.
 struct Run<'a> {
@@ -339,7 +341,7 @@ impl Run<'_> {
             ..
         } = *self;
         let n = d.len();
-        let floor = (LMEDS_MIN_THRESHOLD * td.scale).powi(2);
+        let floor = LMEDS_MIN_THRESHOLD_NORMALISED.powi(2);
         let (res, t2) = if opts.quality.is_some() {
             let mut sampler = Ranked {
                 inner: ProsacSampler::new(n, opts.seed),
