@@ -87,21 +87,43 @@ struct Duplicates {
 }
 
 impl Duplicates {
-    /// `None` when every pair is distinct — decided by sorting one 64-bit hash a pair (the
-    /// common case costs that sort, once per call); otherwise the exact grouping.
+    /// `None` when every pair is distinct — decided by one 64-bit hash a pair in an
+    /// open-addressing table (the common case costs that pass, once per call: a few ns a
+    /// pair, no sort); on a repeated hash, the exact grouping.
     fn find(src: &[Point2], dst: &[Point2]) -> Option<Duplicates> {
         let key = |i: usize| -> [u64; 4] {
             // + 0.0 maps −0.0 to +0.0 (equal values, different bits)
             [src[i].x, src[i].y, dst[i].x, dst[i].y].map(|v| (v + 0.0).to_bits())
         };
         let hash = |k: [u64; 4]| {
-            k.iter().fold(0x243F_6A88_85A3_08D3u64, |h, &v| {
+            let h = k.iter().fold(0x243F_6A88_85A3_08D3u64, |h, &v| {
                 (h ^ v).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(29)
-            })
+            });
+            h.max(1) // 0 marks an empty slot
         };
-        let mut hashes: Vec<u64> = (0..src.len()).map(|i| hash(key(i))).collect();
-        hashes.sort_unstable();
-        if hashes.windows(2).all(|w| w[0] != w[1]) {
+        let repeated = HASHES.with(|cell| {
+            let mut table = cell.borrow_mut();
+            let size = (2 * src.len()).next_power_of_two().max(16);
+            table.clear();
+            table.resize(size, 0);
+            let mask = size - 1;
+            (0..src.len()).any(|i| {
+                let h = hash(key(i));
+                // the high bits pick the slot (the low ones went through fewer mixes)
+                let mut slot = (h >> 32) as usize & mask;
+                loop {
+                    match table[slot] {
+                        0 => {
+                            table[slot] = h;
+                            return false;
+                        }
+                        v if v == h => return true,
+                        _ => slot = (slot + 1) & mask,
+                    }
+                }
+            })
+        });
+        if !repeated {
             return None;
         }
         let mut seen = std::collections::HashMap::with_capacity(src.len());
@@ -212,6 +234,8 @@ impl<S: Sampler> Sampler for Ranked<'_, S> {
 }
 
 thread_local! {
+    /// The hash table of [`Duplicates::find`], reused across calls.
+    static HASHES: std::cell::RefCell<Vec<u64>> = const { std::cell::RefCell::new(Vec::new()) };
     static WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::new(Workspace::default());
 }
 
