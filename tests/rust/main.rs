@@ -2,6 +2,8 @@
 #![allow(clippy::float_cmp, clippy::unwrap_used, missing_docs)]
 
 mod common;
+mod covariance;
+mod duplicates;
 mod golden;
 mod pitch;
 mod pitch_pictures;
@@ -10,4 +12,5 @@ mod ransac;
 mod real_data;
 mod robot;
 mod robot_image;
+mod scale;
 mod solvers;

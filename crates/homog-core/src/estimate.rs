@@ -39,7 +39,9 @@ const POLISH_LM_ITERATIONS: usize = 1;
 /// Returns the homography (`h33 = 1`), the inlier mask and the loop's statistics. Errors:
 /// input errors; [`Error::Degenerate`] when the data (or the consensus set) do not determine
 /// a homography — all points on a line, a (nearly) collinear or concentrated consensus, or no
-/// minimal sample passing the checks; [`Error::NoConsensus`] when no model has enough support.
+/// minimal sample passing the checks; [`Error::NoConsensus`] when no model has enough support;
+/// [`Error::TooFewDistinct`] when fewer than 4 pairs remain once exact repeats count once
+/// (copies add no evidence: see [`RobustReport::num_inliers`]).
 ///
 /// ```
 /// use homog_core::{estimate_homography, Homography, Point2, RobustOptions};
@@ -61,12 +63,113 @@ pub fn estimate_homography(
     if let Some(q) = opts.quality {
         check_per_point(q, src.len(), "quality", false)?;
     }
+    if let Some(dup) = Duplicates::find(src, dst) {
+        return dup.estimate(src, dst, opts);
+    }
     // Buffers are reused across calls on the same thread: fresh N-sized allocations on every
     // call cost page faults once glibc has returned the heap top to the OS.
     WORKSPACE.with(|cell| match cell.try_borrow_mut() {
         Ok(mut ws) => solve(src, dst, opts, &mut ws),
         Err(_) => solve(src, dst, opts, &mut Workspace::default()),
     })
+}
+
+/// Repeated correspondences (the same source and destination coordinates, bit for bit, ±0
+/// alike). A copy adds no evidence, so support, the termination's inlier ratio and the
+/// consensus verdict must count each pair once: the estimate runs on the distinct pairs (a
+/// copy's PROSAC quality is the best of its copies'), and every copy of an inlier is marked in
+/// the mask while `num_inliers` counts it once.
+struct Duplicates {
+    /// For each input, the index of its pair among the distinct ones.
+    slot: Vec<usize>,
+    /// The input index of each distinct pair's first occurrence.
+    first: Vec<usize>,
+}
+
+impl Duplicates {
+    /// `None` when every pair is distinct — decided by one 64-bit hash a pair in an
+    /// open-addressing table (the common case costs that pass, once per call: a few ns a
+    /// pair, no sort); on a repeated hash, the exact grouping.
+    fn find(src: &[Point2], dst: &[Point2]) -> Option<Duplicates> {
+        let key = |i: usize| -> [u64; 4] {
+            // + 0.0 maps −0.0 to +0.0 (equal values, different bits)
+            [src[i].x, src[i].y, dst[i].x, dst[i].y].map(|v| (v + 0.0).to_bits())
+        };
+        let hash = |k: [u64; 4]| {
+            let h = k.iter().fold(0x243F_6A88_85A3_08D3u64, |h, &v| {
+                (h ^ v).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(29)
+            });
+            h.max(1) // 0 marks an empty slot
+        };
+        let repeated = HASHES.with(|cell| {
+            let mut table = cell.borrow_mut();
+            let size = (2 * src.len()).next_power_of_two().max(16);
+            table.clear();
+            table.resize(size, 0);
+            let mask = size - 1;
+            (0..src.len()).any(|i| {
+                let h = hash(key(i));
+                // the high bits pick the slot (the low ones went through fewer mixes)
+                let mut slot = (h >> 32) as usize & mask;
+                loop {
+                    match table[slot] {
+                        0 => {
+                            table[slot] = h;
+                            return false;
+                        }
+                        v if v == h => return true,
+                        _ => slot = (slot + 1) & mask,
+                    }
+                }
+            })
+        });
+        if !repeated {
+            return None;
+        }
+        let mut seen = std::collections::HashMap::with_capacity(src.len());
+        let mut first = Vec::new();
+        let slot = (0..src.len())
+            .map(|i| {
+                *seen.entry(key(i)).or_insert_with(|| {
+                    first.push(i);
+                    first.len() - 1
+                })
+            })
+            .collect();
+        (first.len() < src.len()).then_some(Duplicates { slot, first })
+    }
+
+    /// [`estimate_homography`] on the distinct pairs, the mask expanded to every input.
+    fn estimate(
+        &self,
+        src: &[Point2],
+        dst: &[Point2],
+        opts: &RobustOptions<'_>,
+    ) -> Result<RobustReport> {
+        if self.first.len() < 4 {
+            return Err(Error::TooFewDistinct {
+                needed: 4,
+                distinct: self.first.len(),
+                given: src.len(),
+            });
+        }
+        let s: Vec<Point2> = self.first.iter().map(|&i| src[i]).collect();
+        let d: Vec<Point2> = self.first.iter().map(|&i| dst[i]).collect();
+        let quality: Option<Vec<f64>> = opts.quality.map(|q| {
+            let mut best = vec![f64::NEG_INFINITY; self.first.len()];
+            for (&k, &v) in self.slot.iter().zip(q) {
+                best[k] = best[k].max(v);
+            }
+            best
+        });
+        let o = RobustOptions {
+            quality: quality.as_deref(),
+            ..*opts
+        };
+        let mut r = estimate_homography(&s, &d, &o)?;
+        r.inliers = self.slot.iter().map(|&k| r.inliers[k]).collect();
+        Ok(r)
+    }
 }
 
 /// The loop's data (`d` and `rows` ← scrambled, normalised rows), the two similarities and
@@ -131,6 +234,8 @@ impl<S: Sampler> Sampler for Ranked<'_, S> {
 }
 
 thread_local! {
+    /// The hash table of [`Duplicates::find`], reused across calls.
+    static HASHES: std::cell::RefCell<Vec<u64>> = const { std::cell::RefCell::new(Vec::new()) };
     static WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::new(Workspace::default());
 }
 
@@ -199,9 +304,11 @@ fn solve(
     }
 }
 
-/// The floor of the threshold LMedS derives from its median, pixels: exact data have a median
-/// of 0, and a zero threshold would make every point an outlier.
-const LMEDS_MIN_THRESHOLD: f64 = 1e-3;
+/// The floor of the threshold LMedS derives from its median, in the normalised destination
+/// frame (RMS distance √2 from the centroid): exact data have a median of 0, and a zero
+/// threshold would make every point an outlier. Relative to the data's spread, so that it
+/// means the same in any units: 1e-3 px on points spread like a 1280×720 image.
+const LMEDS_MIN_THRESHOLD_NORMALISED: f64 = 2.4e-6;
 
 /// Everything the loop and the polish need, resolved once.
 struct Run<'a> {
@@ -258,7 +365,7 @@ impl Run<'_> {
             ..
         } = *self;
         let n = d.len();
-        let floor = (LMEDS_MIN_THRESHOLD * td.scale).powi(2);
+        let floor = LMEDS_MIN_THRESHOLD_NORMALISED.powi(2);
         let (res, t2) = if opts.quality.is_some() {
             let mut sampler = Ranked {
                 inner: ProsacSampler::new(n, opts.seed),
@@ -372,7 +479,7 @@ impl Run<'_> {
                 threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
             };
             scratch.inl_alt.gather(isa, d, &scratch.r2, tukey);
-            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS, false) {
+            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS) {
                 // keep the polished model unless it loses more than 1 % of the inliers (points
                 // at the threshold come and go)
                 let count = scratch.inl.len;
@@ -391,11 +498,17 @@ impl Run<'_> {
             td.inverse_matrix() * Matrix3::from_row_slice(&hn) * ts.matrix(),
         )
         .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
-        // Inlier mask (input order), score (normalised frame, as the loop scored) and RMS
-        // (pixels) of the final model, whose residuals are in `scratch.r2`.
+        // Inlier mask (input order), score and RMS of the final model, whose residuals are in
+        // `scratch.r2`: the loop scores in the normalised frame, where a squared residual is
+        // `td.scale²` times the one in destination units — converted here, once.
         let inliers = scratch.inl.input_mask(order);
         let num_inliers = scratch.inl.len;
-        let (score, ss, _) = cost_of(&scratch.r2, scorer);
+        let (score_n, ss, _) = cost_of(&scratch.r2, scorer);
+        let score = if opts.method == RobustMethod::Ransac {
+            score_n // a count of outliers: no unit
+        } else {
+            score_n / (td.scale * td.scale)
+        };
         let rms = (ss / (2 * num_inliers.max(1)) as f64).sqrt() / td.scale;
         Ok(RobustReport {
             h,
