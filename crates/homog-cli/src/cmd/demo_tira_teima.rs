@@ -225,7 +225,7 @@ pub fn section(w: &mut dyn Write) -> Result<()> {
         w,
         "   pictures: {} (overlay{}), {} (bird's-eye view), {} (the frame)",
         paths[1].0.display(),
-        if std::ptr::eq(overlay_cal, &cal4) {
+        if std::ptr::eq(overlay_cal, &raw const cal4) {
             ""
         } else {
             " of the snapped calibration"
