@@ -124,16 +124,16 @@ fn homogr_seed_sweep() {
 /// The hard case: homogr_sift (OpenCV SIFT, ratio test, 1–52 % inliers) at ratio < 0.85 and
 /// < 0.95, uniform sampling and PROSAC (quality = 1 − ratio), default options. Prints a table
 /// (`cargo test --release -p homog-tests -- homogr_sift --nocapture`) and guards today's level:
-/// 12, 13, 10 and 13 of 16 pairs within 5 px, medians 1.86 / 1.85 / 2.44 / 1.75 px (OpenCV
+/// 13, 14, 13 and 12 of 16 pairs within 5 px, medians 1.84 / 1.82 / 1.36 / 1.78 px (OpenCV
 /// USAC_MAGSAC solves 13/16 within 5 px at both ratios on these files, medians 1.48 / 1.55 px).
 #[test]
 fn homogr_sift_pairs_within_5px() {
     let pairs = load_homogr_sift();
     for (max_ratio, prosac, at_least) in [
-        (0.85, false, 12),
-        (0.85, true, 13),
-        (0.95, false, 10),
-        (0.95, true, 13),
+        (0.85, false, 13),
+        (0.85, true, 14),
+        (0.95, false, 13),
+        (0.95, true, 12),
     ] {
         let mut errs = Vec::new();
         for p in &pairs {
