@@ -270,7 +270,8 @@ fn birds_eye_puts_landmarks_and_players_at_their_pixels() {
 /// Click the visible landmarks with σ = 1 px (all of them, or the first 4 that calibrate),
 /// calibrate, snap to the painted lines; over 20 cameras the snapped calibration measures a
 /// distance between two clicked ground points (σ = 1 px too) with a smaller median error, and
-/// its intervals stay honest (rms z near 1).
+/// its intervals stay honest (rms z near 1, ≥ 90 % of the 4-landmark intervals covering):
+/// a snap that does not reproduce the clicks is refused.
 #[test]
 fn line_snap_improves_the_median_error() {
     let pitch = Pitch::default();
@@ -306,11 +307,15 @@ fn line_snap_improves_the_median_error() {
                 calibrate_pitch(&clicks, &CalibrationOptions::default()).ok()
             };
             let Some(cal) = cal else { continue };
-            let Ok((snapped, report)) = snap_calibration(&cal, &img, &SnapOptions::default())
-            else {
-                // refused (the clicks put the lines beyond the search): counted below
-                refused += 1;
-                continue;
+            let (snapped, report) = match snap_calibration(&cal, &img, &SnapOptions::default()) {
+                Ok(s) => s,
+                // refused: the clicks put the lines beyond the search, or the snapped H does
+                // not reproduce the clicks (it locked onto another line); counted below
+                Err(Error::NotDetected { .. } | Error::Inconsistent { .. }) => {
+                    refused += 1;
+                    continue;
+                }
+                Err(e) => panic!("seed {seed}: {e}"),
             };
             assert!(report.after_rms_px < 0.6 && report.after_rms_px < report.before_rms_px);
             // Two ground points 10–30 m apart around the look-at point.
@@ -350,15 +355,17 @@ fn line_snap_improves_the_median_error() {
             if four { "4" } else { "all visible" }
         );
         assert!(ma < 0.7 * mb, "median distance error {mb:.3} m → {ma:.3} m");
-        // Coverage of the snapped intervals: most (a 4-click calibration far off can leave a
-        // snap that is confidently wrong on a few views).
+        // The accepted snaps' intervals are honest: a snap that locked onto another painted
+        // line no longer reproduces the clicks and is refused (Error::Inconsistent), so even
+        // from 4 clicks the 95 % intervals cover the truth on ≥ 90 % of the accepted views
+        // (measured: 17 of 18 from 4 landmarks, 17 of 19 from all, where ≥ 80 % is asked) and
+        // the rms z stays near 1 (measured 1.08 and 1.02).
+        let min_cover = if four { 9 } else { 8 };
         assert!(
-            covered * 10 >= n * 8,
+            covered * 10 >= n * min_cover,
             "{covered} of {n} intervals cover the truth"
         );
-        if !four {
-            assert!(rms_z > 0.5 && rms_z < 1.6, "rms z {rms_z:.2}");
-        }
+        assert!(rms_z > 0.5 && rms_z < 1.5, "rms z {rms_z:.2}");
     }
 }
 

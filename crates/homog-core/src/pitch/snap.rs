@@ -289,7 +289,18 @@ pub fn snap_to_lines(
 /// covariance (first order; the clicks no longer define `H`, so image-space resampling of them
 /// does not apply) plus the players' click noise as before.
 ///
-/// Errors: those of [`snap_to_lines`]; [`Error::Degenerate`] if the snapped `H` is singular.
+/// The snapped `H` must also reproduce the clicks: a snap that locked onto the wrong painted
+/// line moves the clicked landmarks away from where they were clicked. For every click used,
+/// its residual `r = x − π(H·p)` under the snapped `H` has, if the snap is right, covariance
+/// `Σ = σ²·I + J·C·Jᵀ` (σ = the calibration's `sigma_px`, `C` = the snapped `H`'s covariance,
+/// `J` = the 2×9 Jacobian of `π(H·p)` in `vec(H)`); the snap is refused when any click's
+/// `rᵀ Σ⁻¹ r` exceeds [`CLICK_CHI2_BOUND`] (the χ² quantile, 2 degrees of freedom,
+/// p = 0.999), or when their sum over the `k` clicks used exceeds the p = 0.999 quantile of
+/// χ² with `2k` degrees of freedom (a shift shared by all clicks, each within its own bound).
+///
+/// Errors: those of [`snap_to_lines`]; [`Error::Inconsistent`] when the snapped `H` does not
+/// reproduce a click within that bound (the reason names the worst click, its residual in px
+/// and its χ²); [`Error::Degenerate`] if the snapped `H` is singular.
 ///
 /// ```
 /// use homog_core::pitch::calibrate::{calibrate_pitch, CalibrationOptions, Click};
@@ -322,6 +333,7 @@ pub fn snap_calibration(
     options: &SnapOptions,
 ) -> Result<(PitchCalibration, LineSnap)> {
     let snap = snap_to_lines(frame, &cal.options.pitch, &cal.h, options)?;
+    check_clicks(cal, &snap)?;
     let h = snap.h;
     let h_inv = h
         .inverse()
@@ -358,6 +370,89 @@ pub fn snap_calibration(
         front_sign: if w < 0.0 { -1.0 } else { 1.0 },
     };
     Ok((snapped, snap))
+}
+
+/// Bound on a click's `rᵀ Σ⁻¹ r` under the snapped `H` (see [`snap_calibration`]): the
+/// p = 0.999 quantile of χ² with 2 degrees of freedom, `−2 ln(1 − p)`.
+pub const CLICK_CHI2_BOUND: f64 = 13.815_510_557_964_274;
+
+/// The consistency check of [`snap_calibration`]: every click used must lie within
+/// [`CLICK_CHI2_BOUND`] of where the snapped `H` puts its landmark.
+fn check_clicks(cal: &PitchCalibration, snap: &LineSnap) -> Result<()> {
+    let m = snap.h.matrix();
+    let s2 = cal.options.sigma_px.powi(2);
+    let mut worst: Option<(f64, f64, String)> = None;
+    let (mut total, mut k) = (0.0, 0usize);
+    for (c, _) in cal.clicks.iter().zip(&cal.inliers).filter(|(_, i)| **i) {
+        let pv = [c.pitch.x, c.pitch.y, 1.0];
+        let q = m * nalgebra::Vector3::new(pv[0], pv[1], pv[2]);
+        if !(q.z.abs() > 1e-12) {
+            return Err(Error::Inconsistent {
+                reason: format!(
+                    "the snapped homography puts the clicked landmark {} on the horizon",
+                    c.label()
+                ),
+            });
+        }
+        let (u, v) = (q.x / q.z, q.y / q.z);
+        let mut j = nalgebra::SMatrix::<f64, 2, 9>::zeros();
+        for k in 0..3 {
+            j[(0, k)] = pv[k] / q.z;
+            j[(0, 6 + k)] = -u * pv[k] / q.z;
+            j[(1, 3 + k)] = pv[k] / q.z;
+            j[(1, 6 + k)] = -v * pv[k] / q.z;
+        }
+        let sigma = nalgebra::Matrix2::identity() * s2 + j * snap.covariance * j.transpose();
+        let r = c.image - Point2::new(u, v);
+        let chi2 = sigma
+            .try_inverse()
+            .map_or(f64::INFINITY, |inv| (r.transpose() * inv * r)[(0, 0)]);
+        total += chi2;
+        k += 1;
+        if worst.as_ref().is_none_or(|w| !(chi2 <= w.0)) {
+            worst = Some((chi2, r.norm(), c.label()));
+        }
+    }
+    let total_bound = chi2_even_quantile_999(k);
+    match worst {
+        Some((chi2, r, label)) if !(chi2 <= CLICK_CHI2_BOUND && total <= total_bound) => {
+            Err(Error::Inconsistent {
+                reason: format!(
+                    "the snapped lines disagree with the clicks: {label} is {r:.2} px from where \
+                     the snapped calibration puts it (χ² {chi2:.1}, bound {CLICK_CHI2_BOUND:.1}; \
+                     all {k} clicks χ² {total:.1}, bound {total_bound:.1}; σ = {} px): the snap \
+                     probably locked onto another painted line",
+                    cal.options.sigma_px
+                ),
+            })
+        }
+        _ => Ok(()),
+    }
+}
+
+/// The p = 0.999 quantile of χ² with `2k` degrees of freedom, by bisection on its closed-form
+/// upper tail `P(X > x) = e^(−x/2) Σ_{j<k} (x/2)^j / j!`.
+fn chi2_even_quantile_999(k: usize) -> f64 {
+    let tail = |x: f64| {
+        let (mut term, mut sum) = (1.0f64, 0.0f64);
+        for j in 0..k.max(1) {
+            if j > 0 {
+                term *= 0.5 * x / j as f64;
+            }
+            sum += term;
+        }
+        (-0.5 * x).exp() * sum
+    };
+    let (mut lo, mut hi) = (0.0f64, 20.0 + 10.0 * k as f64);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if tail(mid) > 1e-3 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 fn validate(frame: &RgbImage, o: &SnapOptions) -> Result<()> {
@@ -708,6 +803,64 @@ mod tests {
             250.0
         )
         .is_none());
+    }
+
+    #[test]
+    fn a_snap_that_moves_the_clicks_is_inconsistent() {
+        use crate::pitch::calibrate::{calibrate_pitch, CalibrationOptions, Click};
+        let pitch = Pitch::default();
+        let truth =
+            Homography::from_rows([[10.0, 0.0, 20.0], [0.0, -10.0, 700.0], [0.0, 0.0, 1.0]])
+                .unwrap();
+        let mut frame = RgbImage::from_pixel(1100, 720, Rgb([50, 120, 50]));
+        crate::pitch::overlay::draw_markings(&mut frame, &pitch, &truth, Rgb([240, 240, 240]), 2.0)
+            .unwrap();
+        let names = [
+            "left_bottom_corner",
+            "right_bottom_corner",
+            "right_top_corner",
+            "left_top_corner",
+        ];
+        // Every click 5 px off the same way (σ = 1 px clicks cannot do that): the lines pull H
+        // back to the truth, 5 px from every click.
+        let clicks: Vec<Click> = names
+            .iter()
+            .map(|n| {
+                let q = truth.map(pitch.landmark(n).unwrap()) + Vector2::new(4.0, -3.0);
+                Click::landmark(&pitch, n, q).unwrap()
+            })
+            .collect();
+        let cal = calibrate_pitch(&clicks, &CalibrationOptions::default()).unwrap();
+        let snap = snap_to_lines(&frame, &pitch, &cal.h, &SnapOptions::default()).unwrap();
+        let p = Point2::new(30.0, 20.0);
+        assert!((snap.h.map(p) - truth.map(p)).norm() < 0.3);
+        match snap_calibration(&cal, &frame, &SnapOptions::default()) {
+            Err(Error::Inconsistent { reason }) => {
+                assert!(
+                    reason.contains("corner") && reason.contains("px"),
+                    "{reason}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        // The same clicks with σ = 5 px are consistent with the lines.
+        let loose = calibrate_pitch(
+            &clicks,
+            &CalibrationOptions {
+                sigma_px: 5.0,
+                ..CalibrationOptions::default()
+            },
+        )
+        .unwrap();
+        assert!(snap_calibration(&loose, &frame, &SnapOptions::default()).is_ok());
+    }
+
+    #[test]
+    fn chi2_quantiles_match_the_tables() {
+        // χ²(0.999) for 2, 4 and 8 degrees of freedom.
+        assert!((chi2_even_quantile_999(1) - CLICK_CHI2_BOUND).abs() < 1e-9);
+        assert!((chi2_even_quantile_999(2) - 18.467).abs() < 1e-3);
+        assert!((chi2_even_quantile_999(4) - 26.124).abs() < 1e-3);
     }
 
     #[test]
