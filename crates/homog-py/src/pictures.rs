@@ -255,7 +255,9 @@ pub fn birds_eye<'py>(
 ///
 /// Raises:
 ///     NotDetectedError: too few painted-line points near the projected markings, or a fit
-///     that drifts beyond the search. DegenerateError: the lines found do not fix H.
+///     that drifts beyond the search. InconsistentError: the snapped H does not reproduce the
+///     clicks within their sigma_px (per-click and joint chi-square at p = 0.999; it locked
+///     onto another painted line). DegenerateError: the lines found do not fix H.
 ///
 /// Example:
 ///     >>> import numpy as np, homog

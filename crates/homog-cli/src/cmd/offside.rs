@@ -75,7 +75,8 @@ pub struct OffsideArgs {
     pub birds_eye: Option<PathBuf>,
     /// Refine the clicked calibration against the painted lines of the scene's frame before
     /// judging (reported under "snap"; exit 1 when the lines are not found near the clicks'
-    /// projection). Needs the scene's "frame".
+    /// projection, or when the snapped calibration does not reproduce the clicks within their
+    /// σ — it locked onto another painted line). Needs the scene's "frame".
     #[arg(long)]
     pub snap: bool,
     /// Draw the 9.15 m free-kick circle about the ball (with --draw / --birds-eye).
