@@ -42,10 +42,10 @@ def test_detect_on_numpy_images_recovers_the_rim() -> None:
 
 
 def test_detect_on_a_path(tmp_path: Path) -> None:
-    pil = pytest.importorskip("PIL.Image")
+    cv2 = pytest.importorskip("cv2", reason="opencv-python-headless is in the [test] extra")
     img, truth = render((500.0, 0.0), seed=2)
     path = tmp_path / "robot.png"
-    pil.fromarray(img).save(path)
+    assert cv2.imwrite(str(path), np.ascontiguousarray(img[..., ::-1]))  # RGB → OpenCV's BGR
     for arg in (path, str(path)):
         e = homog.robot.detect(arg)
         assert math.dist(e.center, truth.center) < 0.05
