@@ -64,3 +64,24 @@ def find_cli() -> Path | None:
             return p
     found = shutil.which("homog")
     return Path(found) if found else None
+
+
+def broadcast_h(
+    centre: tuple[float, float, float],
+    target: tuple[float, float],
+    hfov: float,
+    size: tuple[int, int],
+) -> np.ndarray:
+    """Pitch → image H of a pinhole camera at ``centre`` looking at ground point ``target``."""
+    c = np.array(centre)
+    f = np.array([target[0], target[1], 0.0]) - c
+    f /= np.linalg.norm(f)
+    r = np.cross(f, [0.0, 0.0, 1.0])
+    r /= np.linalg.norm(r)
+    d = np.cross(f, r)
+    fpx = (size[0] / 2) / np.tan(np.radians(hfov) / 2)
+    k = np.array([[fpx, 0, (size[0] - 1) / 2], [0, fpx, (size[1] - 1) / 2], [0, 0, 1]])
+    m = np.eye(3)
+    m[:, 2] = -c
+    h = k @ np.vstack([r, d, f]) @ m
+    return h / h[2, 2]

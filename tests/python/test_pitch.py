@@ -6,25 +6,10 @@ import numpy as np
 import pytest
 
 import homog
+from conftest import broadcast_h
 
 
-def broadcast_h(centre=(70.0, -40.0, 25.0), target=(80.0, 34.0), hfov=55.0, size=(1920, 1080)):
-    """Pitch → image H of a pinhole camera at ``centre`` looking at ground point ``target``."""
-    c = np.array(centre)
-    f = np.array([target[0], target[1], 0.0]) - c
-    f /= np.linalg.norm(f)
-    r = np.cross(f, [0.0, 0.0, 1.0])
-    r /= np.linalg.norm(r)
-    d = np.cross(f, r)
-    fpx = (size[0] / 2) / np.tan(np.radians(hfov) / 2)
-    k = np.array([[fpx, 0, (size[0] - 1) / 2], [0, fpx, (size[1] - 1) / 2], [0, 0, 1]])
-    m = np.eye(3)
-    m[:, 2] = -c
-    h = k @ np.vstack([r, d, f]) @ m
-    return h / h[2, 2]
-
-
-H = broadcast_h()
+H = broadcast_h((70.0, -40.0, 25.0), (80.0, 34.0), 55.0, (1920, 1080))
 NAMES = [
     "centre_mark",
     "centre_circle_top",

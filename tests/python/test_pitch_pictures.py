@@ -6,25 +6,10 @@ import numpy as np
 import pytest
 
 import homog
+from conftest import broadcast_h
 
 
-def broadcast_h(centre=(60.0, -40.0, 22.0), target=(84.0, 32.0), hfov=40.0, size=(1280, 720)):
-    """Pitch → image H of a pinhole camera at ``centre`` looking at ground point ``target``."""
-    c = np.array(centre)
-    f = np.array([target[0], target[1], 0.0]) - c
-    f /= np.linalg.norm(f)
-    r = np.cross(f, [0.0, 0.0, 1.0])
-    r /= np.linalg.norm(r)
-    d = np.cross(f, r)
-    fpx = (size[0] / 2) / np.tan(np.radians(hfov) / 2)
-    k = np.array([[fpx, 0, (size[0] - 1) / 2], [0, fpx, (size[1] - 1) / 2], [0, 0, 1]])
-    m = np.eye(3)
-    m[:, 2] = -c
-    h = k @ np.vstack([r, d, f]) @ m
-    return h / h[2, 2]
-
-
-H = broadcast_h()
+H = broadcast_h((60.0, -40.0, 22.0), (84.0, 32.0), 40.0, (1280, 720))
 NAMES = [
     "right_penalty_area_bottom_corner",
     "right_penalty_area_top_corner",

@@ -2,9 +2,10 @@
 //! section; add a section by writing `fn section_name(w) -> Result<()>` and listing it in
 //! [`SECTIONS`].
 //!
-//! Section 3 embeds the BostonLib pair of the homogr set (Lebeda, Matas, Chum, BMVC 2012;
-//! copied verbatim from `shared/data/homogr/`, see its README for provenance) from
-//! `tests/data/homogr/`.
+//! Section 3 embeds the BostonLib pair of the homogr set (Lebeda, Matas, Chum, BMVC 2012) from
+//! `tests/data/homogr/` (its provenance: `tests/data/README.md`). Sections 4 and 5 are the two
+//! applications: the tira-teima on a rendered broadcast frame and the robot calibration from
+//! rendered images.
 
 use std::io::Write;
 use std::time::Instant;
