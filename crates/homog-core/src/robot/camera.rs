@@ -72,18 +72,7 @@ impl CalibrationOptions {
 
     fn validate(&self) -> Result<()> {
         let bad = |what: &'static str, reason: String| Err(Error::InvalidInput { what, reason });
-        if !(self.radius_mm > 0.0 && self.radius_mm.is_finite()) {
-            return bad(
-                "radius_mm",
-                format!("must be positive, got {}", self.radius_mm),
-            );
-        }
-        if !(self.robot_height_mm >= 0.0 && self.robot_height_mm.is_finite()) {
-            return bad(
-                "robot_height_mm",
-                format!("must be ≥ 0, got {}", self.robot_height_mm),
-            );
-        }
+        super::check_robot_size(self.radius_mm, self.robot_height_mm)?;
         if let Some(w) = self.displacement_mm {
             if !(w > 0.0 && w.is_finite()) {
                 return bad("displacement_mm", format!("must be positive, got {w}"));

@@ -173,6 +173,25 @@ pub struct CameraPose {
     pub r_wc: Matrix3<f64>,
 }
 
+/// Check the robot's dimensions: `radius_mm` > 0 and `robot_height_mm` ≥ 0, both finite
+/// (`Error::InvalidInput` naming the field otherwise). Shared by the calibration options and
+/// the renderer's scene.
+pub(crate) fn check_robot_size(radius_mm: f64, robot_height_mm: f64) -> Result<()> {
+    if !(radius_mm > 0.0 && radius_mm.is_finite()) {
+        return Err(Error::InvalidInput {
+            what: "radius_mm",
+            reason: format!("must be positive, got {radius_mm}"),
+        });
+    }
+    if !(robot_height_mm >= 0.0 && robot_height_mm.is_finite()) {
+        return Err(Error::InvalidInput {
+            what: "robot_height_mm",
+            reason: format!("must be ≥ 0, got {robot_height_mm}"),
+        });
+    }
+    Ok(())
+}
+
 /// `Rz(ψ)·R0(φ, p)` of the module's forward model.
 fn forward_rotation(tilt_rad: f64, pan_axis_rad: f64, roll_rad: f64) -> Matrix3<f64> {
     let (sf, cf) = tilt_rad.sin_cos();

@@ -203,18 +203,7 @@ impl RobotScene {
         if u64::from(self.width) * u64::from(self.height) > 100_000_000 {
             return bad("size", "more than 100 megapixels".into());
         }
-        if !(self.radius_mm > 0.0 && self.radius_mm.is_finite()) {
-            return bad(
-                "radius_mm",
-                format!("must be positive, got {}", self.radius_mm),
-            );
-        }
-        if !(self.robot_height_mm >= 0.0 && self.robot_height_mm.is_finite()) {
-            return bad(
-                "robot_height_mm",
-                format!("must be ≥ 0, got {}", self.robot_height_mm),
-            );
-        }
+        super::check_robot_size(self.radius_mm, self.robot_height_mm)?;
         if !(self.checker_mm > 0.0 && self.checker_mm.is_finite()) {
             return bad(
                 "checker_mm",
