@@ -13,11 +13,10 @@
 mod cli;
 mod cmd;
 mod config;
-mod input;
 mod output;
-mod robot_input;
-mod scene;
 mod serve;
+
+use homog_cli::{input, robot_input, scene};
 
 use std::io::{self, Write};
 use std::process::ExitCode;

@@ -173,7 +173,7 @@ pub fn read_scene(path: &Path) -> Result<Scene> {
 }
 
 /// Validate a scene given as JSON (`name` for messages, relative frame paths against `dir`).
-pub(crate) fn parse_scene(name: &str, dir: Option<&Path>, value: &Value) -> Result<Scene> {
+pub fn parse_scene(name: &str, dir: Option<&Path>, value: &Value) -> Result<Scene> {
     let obj = value
         .as_object()
         .ok_or_else(|| anyhow!("a scene file is a JSON object"))?;
