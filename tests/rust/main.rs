@@ -1,6 +1,7 @@
 //! The one integration-test binary of homog-core (ripgrep / nalgebra style).
 #![allow(clippy::float_cmp, clippy::unwrap_used, missing_docs)]
 
+mod bad_input;
 mod common;
 mod covariance;
 mod duplicates;
@@ -10,7 +11,9 @@ mod pitch_pictures;
 mod props;
 mod ransac;
 mod real_data;
+mod reliability;
 mod robot;
 mod robot_image;
+mod robust_golden;
 mod scale;
 mod solvers;

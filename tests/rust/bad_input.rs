@@ -1,0 +1,1 @@
+//! (filled by this session's work)
