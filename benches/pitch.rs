@@ -3,6 +3,7 @@
 //! automatic rule picks at exactly 4 landmarks).
 //!
 //! cargo bench --bench pitch
+#![allow(clippy::expect_used, clippy::panic)] // a benchmark may stop on a broken setup
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use homog_core::pitch::synth_camera::BroadcastCamera;

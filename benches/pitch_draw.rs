@@ -4,6 +4,7 @@
 //! from a 1 px-off calibration.
 //!
 //! cargo bench --bench pitch_draw
+#![allow(clippy::expect_used, clippy::panic)] // a benchmark may stop on a broken setup
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use homog_core::pitch::birds_eye::{birds_eye, BirdsEyeOptions};

@@ -3,6 +3,7 @@
 //!
 //! cargo bench --bench ransac
 //! HOMOG_FORCE_BASELINE=1 cargo bench --bench ransac     (the portable SSE2 path)
+#![allow(clippy::expect_used, clippy::panic)] // a benchmark may stop on a broken setup
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use homog_core::synth::Problem;

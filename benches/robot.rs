@@ -2,6 +2,7 @@
 //! poses, hypothesis search), and the calibration alone from two conics.
 //!
 //! cargo bench --bench robot
+#![allow(clippy::expect_used, clippy::panic)] // a benchmark may stop on a broken setup
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use homog_core::robot::{

@@ -2,6 +2,7 @@
 //! calibration from two PNG files — decode, detect, calibrate (target < 50 ms).
 //!
 //! cargo bench --bench robot_detect
+#![allow(clippy::expect_used, clippy::panic)] // a benchmark may stop on a broken setup
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use homog_core::image_io::read_image;

@@ -2,6 +2,7 @@
 //! pass and the LM refinement.
 //!
 //! cargo bench --bench solvers            (add `-- --save-baseline main` to keep a baseline)
+#![allow(clippy::expect_used, clippy::panic)] // a benchmark may stop on a broken setup
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use homog_core::synth::Problem;

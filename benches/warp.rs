@@ -1,6 +1,7 @@
 //! criterion: a 1920×1080 RGB bilinear warp (the CLI's `homog warp`; target well under 100 ms).
 //!
 //! cargo bench --bench warp
+#![allow(clippy::expect_used, clippy::panic)] // a benchmark may stop on a broken setup
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use homog_core::warp::warp_image;

@@ -152,8 +152,9 @@ pub fn peek_first_byte<R: BufRead>(r: &mut R, newlines: &mut usize) -> io::Resul
             return Ok(None);
         }
         let skip = buf.iter().take_while(|b| b.is_ascii_whitespace()).count();
-        *newlines += buf[..skip]
+        *newlines += buf
             .iter()
+            .take(skip)
             .fold(0, |n, b| n + usize::from(*b == b'\n'));
         let first = buf.get(skip).copied();
         r.consume(skip);
@@ -350,7 +351,9 @@ impl Plan {
         }
         out.clear();
         for (&i, label) in self.picks.iter().zip(&self.labels) {
-            let f = fields[i];
+            let Some(&f) = fields.get(i) else {
+                return Err(format!("column {label}: missing field"));
+            };
             let v: f64 = f.parse().map_err(|_| {
                 if f.is_empty() {
                     format!("column {label}: empty field")
@@ -407,10 +410,16 @@ pub fn read_table_correspondences<R: BufRead>(
     while let Some((line, s)) = table.next_row()? {
         plan.parse_into(s, &mut vals)
             .map_err(|e| anyhow!("{name}:{line}: {e}"))?;
-        out.src.push(Point2::new(vals[0], vals[1]));
-        out.dst.push(Point2::new(vals[2], vals[3]));
+        let [x, y, u, v, rest @ ..] = vals.as_slice() else {
+            bail!("{name}:{line}: expected 4 numbers, found {}", vals.len());
+        };
+        out.src.push(Point2::new(*x, *y));
+        out.dst.push(Point2::new(*u, *v));
         if let Some(q) = &mut out.quality {
-            q.push(vals[4]);
+            let Some(w) = rest.first() else {
+                bail!("{name}:{line}: no quality value");
+            };
+            q.push(*w);
         }
     }
     if out.src.is_empty() {
@@ -568,9 +577,8 @@ fn json_rows(h: &Value) -> Option<[[f64; 3]; 3]> {
     } else {
         return None;
     };
-    Some(std::array::from_fn(|r| {
-        std::array::from_fn(|c| flat[3 * r + c])
-    }))
+    let [a, b, c, d, e, f, g, h, i]: [f64; 9] = flat.try_into().ok()?;
+    Some([[a, b, c], [d, e, f], [g, h, i]])
 }
 
 fn text_rows(name: &str, text: &str) -> Result<[[f64; 3]; 3]> {

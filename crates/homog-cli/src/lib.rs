@@ -2,6 +2,8 @@
 //! scene-file parsers. The binary (`src/main.rs`) is the only intended user; the fuzz targets
 //! and the bad-input tests call these parsers directly, without a process per input.
 
+#![deny(clippy::indexing_slicing)] // every byte here comes from a user file
+
 pub mod input;
 pub mod robot_input;
 pub mod scene;

@@ -10,6 +10,8 @@
 //!
 //! Errors are one line on stderr: `homog: error: points.csv:17: expected 4 numbers, found 3`.
 
+#![deny(clippy::indexing_slicing)] // user files and HTTP requests are read here
+
 mod cli;
 mod cmd;
 mod config;

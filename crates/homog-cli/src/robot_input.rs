@@ -48,16 +48,16 @@ pub fn parse_ellipse_spec(spec: &str) -> Result<Ellipse> {
         .map_err(|_| {
             anyhow!("--ellipse: expected \"u,v,a,b,angle_deg\" (five numbers), got {spec:?}")
         })?;
-    if v.len() != 5 {
+    let &[u, w, a, b, angle] = v.as_slice() else {
         bail!(
             "--ellipse: expected five numbers \"u,v,a,b,angle_deg\", got {}",
             v.len()
         );
-    }
+    };
     Ok(Ellipse::from_parameters(
-        Point2::new(v[0], v[1]),
-        [v[2], v[3]],
-        v[4].to_radians(),
+        Point2::new(u, w),
+        [a, b],
+        angle.to_radians(),
     )?)
 }
 
@@ -91,7 +91,8 @@ fn json_ellipse(name: &str, i: usize, e: &Value) -> Result<Ellipse> {
                 .filter(|v| v.len() == 3)
                 .ok_or_else(|| ctx("\"conic\" must be 3 rows of 3 numbers".into()))?;
             for (c, v) in vals.iter().enumerate() {
-                m[(r, c)] = v
+                *m.get_mut((r, c))
+                    .ok_or_else(|| ctx("\"conic\" must be 3×3".into()))? = v
                     .as_f64()
                     .filter(|x| x.is_finite())
                     .ok_or_else(|| ctx("\"conic\" entries must be finite numbers".into()))?;
@@ -105,17 +106,13 @@ fn json_ellipse(name: &str, i: usize, e: &Value) -> Result<Ellipse> {
         .get("angle_deg")
         .and_then(Value::as_f64)
         .ok_or_else(|| ctx("missing number \"angle_deg\" (or give \"conic\")".into()))?;
-    if centre.len() != 2 || axes.len() != 2 {
+    let (&[cx, cy], &[a, b]) = (centre.as_slice(), axes.as_slice()) else {
         return Err(ctx(
             "\"center\" and \"axes\" must have two numbers each".into()
         ));
-    }
-    Ellipse::from_parameters(
-        Point2::new(centre[0], centre[1]),
-        [axes[0], axes[1]],
-        angle.to_radians(),
-    )
-    .map_err(|e| ctx(e.to_string()))
+    };
+    Ellipse::from_parameters(Point2::new(cx, cy), [a, b], angle.to_radians())
+        .map_err(|e| ctx(e.to_string()))
 }
 
 /// Read an ellipse file (see the module docs).
@@ -143,13 +140,12 @@ pub fn read_ellipses(input: &InputPath) -> Result<Vec<Ellipse>> {
     while let Some((line, s)) = table.next_row()? {
         plan.parse_into(s, &mut vals)
             .map_err(|e| anyhow!("{name}:{line}: {e} (rows are \"u v a b angle_deg\")"))?;
+        let &[u, v, a, b, angle, ..] = vals.as_slice() else {
+            bail!("{name}:{line}: expected 5 numbers (rows are \"u v a b angle_deg\")");
+        };
         out.push(
-            Ellipse::from_parameters(
-                Point2::new(vals[0], vals[1]),
-                [vals[2], vals[3]],
-                vals[4].to_radians(),
-            )
-            .map_err(|e| anyhow!("{name}:{line}: {e}"))?,
+            Ellipse::from_parameters(Point2::new(u, v), [a, b], angle.to_radians())
+                .map_err(|e| anyhow!("{name}:{line}: {e}"))?,
         );
     }
     Ok(out)
@@ -179,8 +175,11 @@ pub fn read_floor(input: &InputPath) -> Result<(Vec<Point2>, Vec<Point2>)> {
     while let Some((line, s)) = table.next_row()? {
         plan.parse_into(s, &mut vals)
             .map_err(|e| anyhow!("{name}:{line}: {e} (rows are \"X_mm Y_mm u v\")"))?;
-        floor.push(Point2::new(vals[0], vals[1]));
-        image.push(Point2::new(vals[2], vals[3]));
+        let &[x, y, u, v, ..] = vals.as_slice() else {
+            bail!("{name}:{line}: expected 4 numbers (rows are \"X_mm Y_mm u v\")");
+        };
+        floor.push(Point2::new(x, y));
+        image.push(Point2::new(u, v));
     }
     Ok((floor, image))
 }
@@ -202,10 +201,10 @@ pub fn read_calibration(input: &InputPath) -> Result<RobotCalibration> {
     })?;
     let err = |m: String| anyhow!("{name}: {m}");
     let pp = numbers_of(obj, "principal_point").map_err(err)?;
-    if pp.len() != 2 {
+    let &[ppx, ppy] = pp.as_slice() else {
         bail!("{name}: \"principal_point\" must have two numbers");
-    }
-    let intrinsics = Intrinsics::new(num(obj, "focal_px").map_err(err)?, pp[0], pp[1])?;
+    };
+    let intrinsics = Intrinsics::new(num(obj, "focal_px").map_err(err)?, ppx, ppy)?;
     let rows = obj
         .get("r_wc")
         .and_then(Value::as_array)
@@ -218,21 +217,18 @@ pub fn read_calibration(input: &InputPath) -> Result<RobotCalibration> {
             .filter(|v| v.len() == 3)
             .ok_or_else(|| anyhow!("{name}: \"r_wc\" must be 3 rows of 3 numbers"))?;
         for (j, x) in vals.iter().enumerate() {
-            r[(i, j)] = x
+            *r.get_mut((i, j))
+                .ok_or_else(|| anyhow!("{name}: \"r_wc\" must be 3×3"))? = x
                 .as_f64()
                 .ok_or_else(|| anyhow!("{name}: \"r_wc\" entries must be numbers"))?;
         }
     }
     let position = numbers_of(obj, "position_mm").map_err(err)?;
-    if position.len() != 2 {
+    let &[px, py] = position.as_slice() else {
         bail!("{name}: \"position_mm\" must have two numbers");
-    }
-    let pose = CameraPose::from_rotation(
-        r,
-        num(obj, "plane_height_mm").map_err(err)?,
-        [position[0], position[1]],
-    )
-    .with_context(|| name.clone())?;
+    };
+    let pose = CameraPose::from_rotation(r, num(obj, "plane_height_mm").map_err(err)?, [px, py])
+        .with_context(|| name.clone())?;
     let positions_mm = points_of(obj, "positions_mm")
         .map_err(err)?
         .iter()

@@ -2,7 +2,7 @@
 //! `tests/data/cli/` (made by `tests/data/cli/generate.py`), checking stdout, stderr and the
 //! exit code.
 
-#![allow(clippy::unwrap_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::PathBuf;

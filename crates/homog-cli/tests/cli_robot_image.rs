@@ -1,7 +1,7 @@
 //! `homog robot … IMG`: calibration, detection and localisation from image files. The images
 //! are rendered at test time by homog-core's robot renderer (a cylinder of radius 180 mm and
 //! height 200 mm, camera 2 m above its top plate) into a scratch directory.
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

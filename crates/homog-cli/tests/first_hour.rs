@@ -1,7 +1,13 @@
 //! What stopped or confused a new user in the first hour (issue 15): each CLI papercut, and the
 //! README's shell session run as written against `tests/data/cli/`.
 
-#![allow(clippy::unwrap_used, clippy::format_collect, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::format_collect,
+    missing_docs
+)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

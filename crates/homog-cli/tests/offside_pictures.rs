@@ -2,7 +2,7 @@
 //! frame rendered by homog-core (the scene's clicks are its camera's exact landmark images,
 //! nudged by up to a pixel).
 
-#![allow(clippy::unwrap_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

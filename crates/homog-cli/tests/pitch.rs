@@ -2,7 +2,7 @@
 //! scene in `tests/data/pitch/scene.json` (made by `tests/data/pitch/generate.py`) and edited
 //! copies of it.
 
-#![allow(clippy::unwrap_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

@@ -2,7 +2,7 @@
 //! file is accepted by `project` (forward and `--inverse`) and `invert`, and `solve` finds it
 //! from matches whose destination is in UTM metres.
 
-#![allow(clippy::unwrap_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use std::fmt::Write as _;
 use std::path::PathBuf;

@@ -2,7 +2,7 @@
 //! equal to `homog offside`'s, the body limit, path traversal, and the temporary folder
 //! removed on SIGTERM.
 
-#![allow(clippy::unwrap_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;

@@ -3,6 +3,7 @@
 //! centre yellow), cropped around the robot and enlarged 3× so the pixels show.
 //!
 //! cargo run -p homog-core --features synth --example robot_detection_picture [OUT.png]
+#![allow(clippy::expect_used, clippy::panic)] // a example may stop on a broken setup
 use homog_core::robot::detect::{detect_robot, DetectOptions};
 use homog_core::robot::overlay::draw_detection;
 use homog_core::robot::render::RobotScene;

@@ -5,6 +5,7 @@
 //!
 //! `cold` sweeps 4 MB of memory between estimates (as another library's call would), so that a
 //! cache simulation (`--cache-sim=yes`) counts what one estimate brings back from memory.
+#![allow(clippy::expect_used, clippy::panic)] // a example may stop on a broken setup
 use homog_core::synth::Problem;
 use homog_core::{estimate_homography, RobustOptions};
 

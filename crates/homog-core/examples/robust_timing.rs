@@ -2,6 +2,7 @@
 //! loop's statistics — a quick check without criterion:
 //!
 //! cargo run --release -p homog-core --features synth --example robust_timing
+#![allow(clippy::expect_used, clippy::panic)] // a example may stop on a broken setup
 use homog_core::synth::Problem;
 use homog_core::{estimate_homography, RobustMethod, RobustOptions};
 use std::time::Instant;

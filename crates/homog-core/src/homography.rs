@@ -1,4 +1,5 @@
 //! The [`Homography`] type: a 3×3 matrix with the `x_dst ~ H · x_src` convention.
+#![deny(clippy::indexing_slicing)] // user matrices arrive here (from_rows …)
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -99,7 +100,7 @@ impl Homography {
     /// assert_eq!(h.to_rows()[0][2], 5.0);
     /// ```
     pub fn from_rows(rows: [[f64; 3]; 3]) -> Result<Self> {
-        Self::from_matrix(Matrix3::from_fn(|r, c| rows[r][c]))
+        Self::from_matrix(Matrix3::from_row_slice(rows.as_flattened()))
     }
 
     /// The matrix.
@@ -117,7 +118,8 @@ impl Homography {
     /// assert_eq!(homog_core::Homography::identity().to_rows()[1], [0.0, 1.0, 0.0]);
     /// ```
     pub fn to_rows(&self) -> [[f64; 3]; 3] {
-        std::array::from_fn(|r| std::array::from_fn(|c| self.m[(r, c)]))
+        // nalgebra converts a matrix to its columns: those of the transpose are the rows
+        self.m.transpose().into()
     }
 
     /// The matrix row-major as 9 numbers.
@@ -126,7 +128,12 @@ impl Homography {
     /// assert_eq!(homog_core::Homography::identity().to_row_major()[4], 1.0);
     /// ```
     pub fn to_row_major(&self) -> [f64; 9] {
-        std::array::from_fn(|i| self.m[(i / 3, i % 3)])
+        let mut out = [0.0; 9];
+        // nalgebra iterates column-major: the transpose's columns are the rows
+        for (o, v) in out.iter_mut().zip(self.m.transpose().iter()) {
+            *o = *v;
+        }
+        out
     }
 
     /// Which scale convention the matrix carries.

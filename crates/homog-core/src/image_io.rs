@@ -1,6 +1,7 @@
 //! Reading image files within decoding limits (feature `image`): PNG, JPEG, BMP, TIFF and TGA,
 //! the format guessed from the file's content. The limits bound what a hostile or corrupt file
 //! can make the decoder allocate: [`MAX_PIXELS`], [`MAX_BYTES`] and [`MAX_SIDE`].
+#![deny(clippy::indexing_slicing)] // decodes user files
 
 use std::path::Path;
 

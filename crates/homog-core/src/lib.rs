@@ -51,6 +51,10 @@ mod normalize;
 pub mod pitch;
 mod refine;
 pub mod robot;
+// `robust/` is being restructured in parallel (issue 16): the no-panic lints are applied there
+// after that merge (one `expect` in driver.rs, one `unreachable!` in prepare.rs remain); remove
+// this `allow` then.
+#[allow(clippy::expect_used, clippy::unreachable)]
 pub mod robust;
 pub mod solvers;
 #[cfg(feature = "synth")]

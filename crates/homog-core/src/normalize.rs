@@ -1,6 +1,7 @@
 //! Hartley normalisation: the similarity that moves a point set's centroid to the origin and
 //! scales its mean distance from it to √2 (Hartley, "In defense of the eight-point algorithm",
 //! 1997; Hartley & Zisserman §4.4.4).
+#![deny(clippy::indexing_slicing)] // sees every user point set
 
 use nalgebra::Matrix3;
 
@@ -17,7 +18,7 @@ pub struct Similarity {
 
 impl Similarity {
     /// Hartley normalisation of a (optionally weighted) point set; `None` when all points
-    /// coincide (zero spread) or the weights sum to zero.
+    /// coincide (zero spread), the weights sum to zero or there is not one weight per point.
     ///
     /// ```
     /// use homog_core::{Similarity, Point2};
@@ -28,9 +29,13 @@ impl Similarity {
     /// assert!(Similarity::hartley(&[Point2::new(1.0, 1.0); 4], None).is_none());
     /// ```
     pub fn hartley(pts: &[Point2], weights: Option<&[f64]>) -> Option<Similarity> {
+        if weights.is_some_and(|w| w.len() != pts.len()) {
+            return None;
+        }
+        let weight = |i: usize| weights.map_or(1.0, |w| w.get(i).copied().unwrap_or(0.0));
         let (mut sw, mut cx, mut cy) = (0.0, 0.0, 0.0);
         for (i, p) in pts.iter().enumerate() {
-            let w = weights.map_or(1.0, |w| w[i]);
+            let w = weight(i);
             sw += w;
             cx += w * p.x;
             cy += w * p.y;
@@ -41,7 +46,7 @@ impl Similarity {
         let c = Point2::new(cx / sw, cy / sw);
         let mut md = 0.0;
         for (i, p) in pts.iter().enumerate() {
-            let w = weights.map_or(1.0, |w| w[i]);
+            let w = weight(i);
             md += w * (p - c).norm();
         }
         md /= sw;

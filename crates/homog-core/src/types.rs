@@ -1,4 +1,5 @@
 //! Point type and input validation shared by every entry point.
+#![deny(clippy::indexing_slicing)] // validates user points
 
 use crate::error::{Error, Result};
 

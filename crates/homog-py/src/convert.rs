@@ -102,6 +102,15 @@ fn with_view2<T>(
     ))
 }
 
+/// Row-major `x, y, x, y, …` as points (the shape check guarantees an even length).
+fn xy_pairs(flat: &[f64]) -> Vec<Point2> {
+    flat.as_chunks::<2>()
+        .0
+        .iter()
+        .map(|&[x, y]| Point2::new(x, y))
+        .collect()
+}
+
 /// An `(N, 2)` or `(N, 1, 2)` point array (OpenCV's layout) as points.
 pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Point2>> {
     with_view2(
@@ -111,15 +120,9 @@ pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Point2>> {
         |s| matches!(s, [_, 2] | [_, 1, 2]),
         |v| match v.as_slice() {
             // the common case, a C-ordered (N, 2) float64 array: read it straight
-            Some(flat) => flat
-                .chunks_exact(2)
-                .map(|r| Point2::new(r[0], r[1]))
-                .collect(),
-            None => v
-                .rows()
-                .into_iter()
-                .map(|r| Point2::new(r[0], r[1]))
-                .collect(),
+            Some(flat) => xy_pairs(flat),
+            // any other layout: copied in logical (row-major) order first
+            None => xy_pairs(&v.iter().copied().collect::<Vec<_>>()),
         },
     )
 }
@@ -165,7 +168,7 @@ impl<'py> PointsArg<'py> {
     pub fn as_slice(&self) -> &[Point2] {
         match self {
             PointsArg::Borrowed(a) => {
-                let n = a.shape()[0];
+                let n = a.shape().first().copied().unwrap_or(0);
                 if n == 0 {
                     return &[];
                 }
@@ -204,10 +207,10 @@ pub fn matrix(obj: &Bound<'_, PyAny>, name: &str, rows: usize, cols: usize) -> P
 
 /// A 3×3 matrix as rows.
 pub fn matrix3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[[f64; 3]; 3]> {
-    let m = matrix(obj, name, 3, 3)?;
-    Ok(std::array::from_fn(|r| {
-        std::array::from_fn(|c| m[3 * r + c])
-    }))
+    let [a, b, c, d, e, f, g, h, i]: [f64; 9] = matrix(obj, name, 3, 3)?
+        .try_into()
+        .map_err(|_| PyValueError::new_err(format!("{name} must have shape (3, 3)")))?;
+    Ok([[a, b, c], [d, e, f], [g, h, i]])
 }
 
 /// A 1-D array of per-point values (weights, quality).
@@ -233,32 +236,30 @@ pub fn optional_values(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<O
         .transpose()
 }
 
-/// A row-major `rows × cols` buffer as a new 2-D float64 array.
+/// A row-major `rows × cols` buffer as a new 2-D float64 array (`ValueError` if `data` does
+/// not hold `rows × cols` numbers).
 pub fn array2<'py>(
     py: Python<'py>,
     data: &[f64],
     rows: usize,
     cols: usize,
-) -> Bound<'py, PyArray2<f64>> {
-    PyArray2::from_owned_array(
-        py,
-        Array2::from_shape_fn((rows, cols), |(r, c)| data[r * cols + c]),
-    )
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let a = Array2::from_shape_vec((rows, cols), data.to_vec()).map_err(|e| {
+        PyValueError::new_err(format!("{} numbers as ({rows}, {cols}): {e}", data.len()))
+    })?;
+    Ok(PyArray2::from_owned_array(py, a))
 }
 
 /// A 3×3 matrix (rows) as a new `(3, 3)` float64 array.
 pub fn mat3<'py>(py: Python<'py>, rows: &[[f64; 3]; 3]) -> Bound<'py, PyArray2<f64>> {
-    PyArray2::from_owned_array(py, Array2::from_shape_fn((3, 3), |(r, c)| rows[r][c]))
+    PyArray2::from_owned_array(py, Array2::from(rows.to_vec()))
 }
 
 /// Points as a new `(N, 2)` float64 array.
 pub fn points_array<'py>(py: Python<'py>, pts: &[Point2]) -> Bound<'py, PyArray2<f64>> {
     PyArray2::from_owned_array(
         py,
-        Array2::from_shape_fn(
-            (pts.len(), 2),
-            |(i, c)| if c == 0 { pts[i].x } else { pts[i].y },
-        ),
+        Array2::from(pts.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>()),
     )
 }
 

@@ -16,7 +16,8 @@ use crate::errors::{to_py_err, DegenerateError, InvalidOptionError};
 /// `H` as a homography, kept at its own scale (finite and non-singular, else an error).
 pub fn homography_arg(H: &Bound<'_, PyAny>, name: &str) -> PyResult<Homography> {
     let rows = convert::matrix3(H, name)?;
-    Homography::from_matrix_unnormalized(Matrix3::from_fn(|r, c| rows[r][c])).map_err(to_py_err)
+    Homography::from_matrix_unnormalized(Matrix3::from_row_slice(rows.as_flattened()))
+        .map_err(to_py_err)
 }
 
 /// Map points: ``(u, v) = (h1·p / h3·p, h2·p / h3·p)`` with ``p = (x, y, 1)``.

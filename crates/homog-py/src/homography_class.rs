@@ -48,7 +48,8 @@ impl PyHomography {
 
     fn core(&self) -> PyResult<Homography> {
         let r = &self.rows;
-        Homography::from_matrix_unnormalized(Matrix3::from_fn(|i, j| r[i][j])).map_err(to_py_err)
+        Homography::from_matrix_unnormalized(Matrix3::from_row_slice(r.as_flattened()))
+            .map_err(to_py_err)
     }
 }
 
@@ -62,7 +63,7 @@ impl PyHomography {
     #[allow(clippy::needless_pass_by_value)]
     fn new(H: &Bound<'_, PyAny>, normalization: Option<String>) -> PyResult<Self> {
         let rows = convert::matrix3(H, "H")?;
-        let m = Matrix3::from_fn(|i, j| rows[i][j]);
+        let m = Matrix3::from_row_slice(rows.as_flattened());
         match normalization {
             None => Ok(Self::wrap(&Homography::from_matrix(m).map_err(to_py_err)?)),
             Some(label) => {

@@ -19,6 +19,8 @@
 //! | `robot.rs` | `homog.robot`: `detect`, `calibrate`, `VirtualMap` |
 //! | `robot_image.rs` | image arguments of `homog.robot` (arrays, paths), `render` |
 
+#![deny(clippy::indexing_slicing)] // every argument comes from Python
+
 use pyo3::prelude::*;
 
 mod convert;

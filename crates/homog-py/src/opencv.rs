@@ -302,7 +302,7 @@ pub fn find_homography<'py>(
     };
     match found {
         Ok((h, inliers)) => {
-            let m = Array2::from_shape_fn((inliers.len(), 1), |(i, _)| u8::from(inliers[i]));
+            let m = Array2::from(inliers.iter().map(|&b| [u8::from(b)]).collect::<Vec<_>>());
             let m = PyArray2::from_owned_array(py, m);
             if let Some(out) = mask.filter(|o| !o.is_none()) {
                 fill_mask(out, &m)?;

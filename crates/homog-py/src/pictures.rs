@@ -38,12 +38,14 @@ fn frame(obj: &Bound<'_, PyAny>) -> PyResult<RgbImage> {
         )
     })?;
     let shape = arr.shape();
-    if shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
-        return Err(PyValueError::new_err(format!(
-            "frame must be an (H, W, 3) uint8 array with H, W > 0, got shape {shape:?}"
-        )));
-    }
-    let (h, w) = (shape[0] as u32, shape[1] as u32);
+    let (h, w) = match *shape {
+        [h, w, 3] if h > 0 && w > 0 => (h as u32, w as u32),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "frame must be an (H, W, 3) uint8 array with H, W > 0, got shape {shape:?}"
+            )))
+        }
+    };
     let raw: Vec<u8> = arr.as_array().iter().copied().collect();
     RgbImage::from_raw(w, h, raw)
         .ok_or_else(|| PyValueError::new_err("frame: inconsistent array size"))

@@ -189,7 +189,7 @@ impl GroundPosition {
     }
     /// (2, 2) covariance in m².
     #[getter]
-    fn covariance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn covariance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = &self.0.covariance;
         convert::array2(py, &[c[(0, 0)], c[(0, 1)], c[(1, 0)], c[(1, 1)]], 2, 2)
     }

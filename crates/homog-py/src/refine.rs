@@ -48,7 +48,8 @@ pub struct RefineResult {
 }
 
 fn row_major9(m: &homog_core::Matrix9) -> Vec<f64> {
-    (0..81).map(|i| m[(i / 9, i % 9)]).collect()
+    // nalgebra iterates column-major: the transpose's entries come out row-major
+    m.transpose().iter().copied().collect()
 }
 
 impl From<Refinement> for RefineResult {
@@ -119,12 +120,12 @@ impl RefineResult {
     }
     /// (9, 9) covariance of row-major vec(H) for the estimated noise.
     #[getter]
-    fn covariance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn covariance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         convert::array2(py, &self.covariance, 9, 9)
     }
     /// (9, 9) covariance of row-major vec(H) for a noise of 1 px.
     #[getter]
-    fn covariance_unit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn covariance_unit<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         convert::array2(py, &self.covariance_unit, 9, 9)
     }
     /// LM iterations taken.
@@ -167,8 +168,8 @@ impl RefineResult {
             r.rms,
             r.initial_rms,
             r.sigma,
-            r.covariance(py),
-            r.covariance_unit(py),
+            r.covariance(py)?,
+            r.covariance_unit(py)?,
             r.iterations,
             r.converged,
             r.normalization.as_str(),

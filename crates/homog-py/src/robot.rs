@@ -29,11 +29,11 @@ fn invalid(what: &'static str, reason: impl Into<String>) -> PyErr {
 }
 
 fn matrix_of(rows: [[f64; 3]; 3]) -> Matrix3<f64> {
-    Matrix3::from_fn(|r, c| rows[r][c])
+    Matrix3::from_row_slice(rows.as_flattened())
 }
 
 fn rows_of(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
-    std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
+    m.transpose().into()
 }
 
 /// An ellipse in the image (pixels, u right, v down).

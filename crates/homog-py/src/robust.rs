@@ -361,21 +361,25 @@ pub fn estimate_homography_batch(
 
 /// The batch's worker pool: one thread fewer than rayon's global pool (`RAYON_NUM_THREADS`,
 /// default one per CPU), at least one — the calling thread, which converts the items, is the
-/// last worker, so the CPUs are not oversubscribed.
-fn batch_pool() -> &'static rayon::ThreadPool {
-    static POOL: std::sync::OnceLock<rayon::ThreadPool> = std::sync::OnceLock::new();
+/// last worker, so the CPUs are not oversubscribed. Should the OS refuse the threads, a
+/// one-thread pool is tried, then the batch fails with a `RuntimeError` naming the cause.
+fn batch_pool() -> PyResult<&'static rayon::ThreadPool> {
+    static POOL: std::sync::OnceLock<Result<rayon::ThreadPool, String>> =
+        std::sync::OnceLock::new();
     POOL.get_or_init(|| {
         let threads = rayon::current_num_threads().saturating_sub(1).max(1);
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(|i| format!("homog-batch-{i}"))
             .build()
-            .unwrap_or_else(|_| {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(1)
-                    .build()
-                    .expect("a one-thread pool")
-            })
+            .or_else(|_| rayon::ThreadPoolBuilder::new().num_threads(1).build())
+            .map_err(|e| e.to_string())
+    })
+    .as_ref()
+    .map_err(|e| {
+        pyo3::exceptions::PyRuntimeError::new_err(format!(
+            "cannot start the batch worker pool: {e}"
+        ))
     })
 }
 
@@ -403,7 +407,8 @@ fn solve_overlapped(
     // items that failed to convert (with `keep_going`), by index
     let mut unconverted: Vec<(usize, PyErr)> = Vec::new();
     let pairs = pairs.clone().unbind();
-    let max_pending = 2 * batch_pool().current_num_threads();
+    let pool = batch_pool()?;
+    let max_pending = 2 * pool.current_num_threads();
     let solved: Mutex<Solved> = Mutex::new(Vec::new());
     let pending = AtomicUsize::new(0);
     let solve_chunk = |first: usize, chunk: Vec<Option<Problem>>| {
@@ -416,7 +421,7 @@ fn solve_overlapped(
         }
     };
     let total = py.detach(|| {
-        batch_pool().in_place_scope(|scope| {
+        pool.in_place_scope(|scope| {
             Python::attach(|py| -> PyResult<usize> {
                 let mut chunk = Vec::with_capacity(BATCH_CHUNK);
                 let mut first = 0;

@@ -79,7 +79,7 @@ pub fn homography_gauss_jordan<'py>(
     let sol = py
         .detach(|| homog_core::homography_gauss_jordan(&s, &d))
         .map_err(to_py_err)?;
-    let rows: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| sol.h[(r, c)]));
+    let rows: [[f64; 3]; 3] = sol.h.transpose().into();
     Ok((convert::mat3(py, &rows), convert::array1(py, &sol.scales)))
 }
 

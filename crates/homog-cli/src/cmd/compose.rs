@@ -2,7 +2,7 @@
 
 use std::io::Write;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 
 use crate::cmd::Status;
 use crate::config::HOpConfig;
@@ -11,8 +11,10 @@ use crate::output::{self, HFile};
 
 /// Run `homog compose`.
 pub fn run(cfg: &HOpConfig) -> Result<Status> {
-    let a = read_homography(&cfg.inputs[0])?;
-    let b = read_homography(&cfg.inputs[1])?;
+    let [a, b] = cfg.inputs.as_slice() else {
+        bail!("compose takes two H files, got {}", cfg.inputs.len());
+    };
+    let (a, b) = (read_homography(a)?, read_homography(b)?);
     let ab = a.compose(&b).normalized(cfg.normalize);
     let mut out = output::stdout();
     output::write_h(&mut out, cfg.format, &ab.to_rows(), &HFile::from(&ab))?;

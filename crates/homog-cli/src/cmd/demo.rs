@@ -10,7 +10,7 @@
 use std::io::Write;
 use std::time::Instant;
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use homog_core::synth::Problem;
 use homog_core::{estimate_homography, homography_gauss_jordan, Point2, RobustOptions};
 
@@ -79,8 +79,8 @@ fn seed_000(w: &mut dyn Write) -> Result<()> {
         "   H at the seed's scale and the scales s1..s3, next to the thesis' Fig. 28:"
     )?;
     writeln!(w, "     {:<5} {:>14} {:>10}", "", "homog", "Fig. 28")?;
-    let ours: Vec<f64> = (0..9)
-        .map(|i| sol.h[(i / 3, i % 3)])
+    // nalgebra iterates column-major: the transpose's entries come out row-major
+    let ours: Vec<f64> = (sol.h.transpose().iter().copied())
         .chain(sol.scales)
         .collect();
     let names = [
@@ -153,8 +153,11 @@ fn real_pair(w: &mut dyn Write) -> Result<()> {
     while let Some((line, s)) = table.next_row()? {
         plan.parse_into(s, &mut v)
             .map_err(|e| anyhow!("{name}:{line}: {e}"))?;
-        let (a, b) = (Point2::new(v[0], v[1]), Point2::new(v[3], v[4]));
-        if v[6] == 0.0 {
+        let &[x, y, _, u, w, _, validation, ..] = v.as_slice() else {
+            bail!("{name}:{line}: expected 7 numbers");
+        };
+        let (a, b) = (Point2::new(x, y), Point2::new(u, w));
+        if validation == 0.0 {
             src.push(a);
             dst.push(b);
         } else {

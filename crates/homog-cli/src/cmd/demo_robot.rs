@@ -5,7 +5,7 @@
 use std::io::Write;
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use homog_core::robot::detect::DetectOptions;
 use homog_core::robot::from_images::calibrate_from_images;
 use homog_core::robot::render::RobotScene;
@@ -67,17 +67,23 @@ pub fn section(w: &mut dyn Write) -> Result<()> {
         truth.pan_rad.to_degrees(),
         truth.roll_rad.to_degrees(),
     )?;
-    let mut timings = Vec::new();
-    for n in [2, 4] {
+    let mut timings = [std::time::Duration::ZERO; 2];
+    for (n, timing) in [2, 4].into_iter().zip(&mut timings) {
+        let Some(subset) = images.get(..n) else {
+            bail!("the demo rendered {} images, not {n}", images.len());
+        };
         let t = Instant::now();
         let cal = calibrate_from_images(
-            &images[..n],
+            subset,
             FOCAL_PX,
             Some([k.cx, k.cy]),
             &opts,
             &DetectOptions::default(),
         )?;
-        timings.push(t.elapsed());
+        *timing = t.elapsed();
+        let Some(first) = cal.detections.first() else {
+            bail!("calibrated from {n} images without a detection");
+        };
         let c = &cal.calibration;
         row(
             w,
@@ -95,8 +101,8 @@ pub fn section(w: &mut dyn Write) -> Result<()> {
             (c.pose.tilt_rad - truth.tilt_rad).to_degrees(),
             (c.pose.pan_rad - truth.pan_rad).to_degrees(),
             (c.pose.roll_rad - truth.roll_rad).to_degrees(),
-            cal.detections[0].num_points(),
-            cal.detections[0].ellipse.residual,
+            first.num_points(),
+            first.ellipse.residual,
         )?;
     }
     writeln!(

@@ -11,7 +11,9 @@ use crate::output::{self, HFile};
 
 /// Run `homog invert`.
 pub fn run(cfg: &HOpConfig) -> Result<Status> {
-    let input = &cfg.inputs[0];
+    let [input] = cfg.inputs.as_slice() else {
+        return Err(anyhow!("invert takes one H file, got {}", cfg.inputs.len()));
+    };
     let h = read_homography(input)?;
     let inv = h
         .inverse()

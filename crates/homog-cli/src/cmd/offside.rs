@@ -4,7 +4,7 @@
 use std::io::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use homog_core::pitch::birds_eye::{birds_eye, BirdsEyeOptions};
 use homog_core::pitch::overlay::Overlay;
@@ -164,7 +164,9 @@ pub(crate) fn distances_json(scene: &Scene, cal: &PitchCalibration) -> Result<Ve
                 .distance(d.from, d.to)
                 .with_context(|| format!("{}: distance \"{}\"", scene.name, d.name))?;
             let mut v = measurement(&m);
-            v["name"] = json!(d.name);
+            if let Some(o) = v.as_object_mut() {
+                o.insert("name".into(), json!(d.name));
+            }
             Ok(v)
         })
         .collect()
@@ -233,9 +235,12 @@ pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
         .collect();
     if args.draw.is_some() || args.birds_eye.is_some() {
         let mut overlay = Overlay::from_calibration(&cal);
-        overlay.add_offside(&cal, &results[0], &scene.defenders, scene.ball)?;
+        let Some(first) = results.first() else {
+            bail!("{}: --draw and --birds-eye need an attacker", scene.name);
+        };
+        overlay.add_offside(&cal, first, &scene.defenders, scene.ball)?;
         overlay.free_kick_circle = args.free_kick_circle;
-        for a in &scene.attackers[1..] {
+        for a in scene.attackers.iter().skip(1) {
             overlay.attackers.push(cal.image_to_pitch(*a)?);
         }
         if let (Some(out), Some(f)) = (&args.draw, &frame) {
@@ -255,7 +260,9 @@ pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
         "distances": distances_json(&scene, &cal)?,
     });
     if let Some(sj) = snap_json {
-        out_json["snap"] = sj;
+        if let Some(o) = out_json.as_object_mut() {
+            o.insert("snap".into(), sj);
+        }
     }
     let mut out = stdout();
     write_json(&mut out, &out_json)?;

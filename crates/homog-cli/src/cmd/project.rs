@@ -3,7 +3,7 @@
 
 use std::io::{Read, Write};
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use homog_core::{Homography, Point2};
 
 use crate::cli::PointFormat;
@@ -128,9 +128,10 @@ pub fn run(cfg: &ProjectConfig) -> Result<Status> {
             };
             plan.parse_into(s, &mut vals)
                 .map_err(|e| anyhow!("{name}:{line}: {e}"))?;
-            let q = map_point(&h, Point2::new(vals[0], vals[1]), || {
-                format!("{name}:{line}")
-            })?;
+            let &[x, y, ..] = vals.as_slice() else {
+                bail!("{name}:{line}: expected 2 numbers");
+            };
+            let q = map_point(&h, Point2::new(x, y), || format!("{name}:{line}"))?;
             sink.point(&mut out, q)?;
         }
     }

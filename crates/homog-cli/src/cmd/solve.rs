@@ -84,11 +84,9 @@ pub fn solve(
                 let h = scaled(&r.h);
                 let mut rep = SolveReport::basic(h.to_rows(), h.normalization().as_str(), "dlt", n);
                 rep.rms = Some(r.rms);
-                rep.covariance = Some(
-                    (0..9)
-                        .map(|i| std::array::from_fn(|j| r.covariance[(i, j)]))
-                        .collect(),
-                );
+                // nalgebra converts a matrix to its columns: the transpose's are the rows
+                let rows: [[f64; 9]; 9] = r.covariance.transpose().into();
+                rep.covariance = Some(rows.to_vec());
                 rep
             } else {
                 let h = scaled(&h);

@@ -95,12 +95,12 @@ fn query_pairs(query: &str) -> Vec<(String, String)> {
         let b = s.as_bytes();
         let mut out = Vec::with_capacity(b.len());
         let mut i = 0;
-        while i < b.len() {
-            match b[i] {
+        while let Some(&c) = b.get(i) {
+            match c {
                 b'+' => out.push(b' '),
-                b'%' if i + 2 < b.len() => {
-                    let hex = |c: u8| (c as char).to_digit(16);
-                    match (hex(b[i + 1]), hex(b[i + 2])) {
+                b'%' => {
+                    let hex = |k: usize| b.get(k).and_then(|c| (*c as char).to_digit(16));
+                    match (hex(i + 1), hex(i + 2)) {
                         (Some(h), Some(l)) => {
                             out.push((h * 16 + l) as u8);
                             i += 2;
@@ -296,7 +296,9 @@ pub fn solve(body: &[u8]) -> Result<Value> {
         .enumerate()
         .max_by(|a, b| a.1.total_cmp(b.1))
         .map(|(i, _)| i);
-    report["worst_click"] = json!(worst);
+    if let Some(o) = report.as_object_mut() {
+        o.insert("worst_click".into(), json!(worst));
+    }
     Ok(report)
 }
 
@@ -306,9 +308,9 @@ pub fn solve(body: &[u8]) -> Result<Value> {
 pub(crate) fn overlay_of(scene: &Scene, solved: &Solved, circle: bool) -> Result<Overlay> {
     let cal = &solved.cal;
     let mut o = Overlay::from_calibration(cal);
-    if let Some((_, results)) = &solved.offside {
-        o.add_offside(cal, &results[0], &scene.defenders, scene.ball)?;
-        for a in &scene.attackers[1..] {
+    if let Some((_, [first, ..])) = solved.offside.as_ref().map(|(d, r)| (d, r.as_slice())) {
+        o.add_offside(cal, first, &scene.defenders, scene.ball)?;
+        for a in scene.attackers.iter().skip(1) {
             o.attackers.push(cal.image_to_pitch(*a)?);
         }
     } else {
