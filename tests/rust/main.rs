@@ -1,5 +1,11 @@
 //! The one integration-test binary of homog-core (ripgrep / nalgebra style).
-#![allow(clippy::float_cmp, clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::float_cmp,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    missing_docs
+)]
 
 mod bad_input;
 mod common;
