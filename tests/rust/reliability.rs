@@ -162,7 +162,7 @@ fn forward_residual(h: &Homography, src: Point2, dst: Point2) -> Option<f64> {
 
 proptest! {
     #![proptest_config(ProptestConfig {
-        cases: 48,
+        cases: 256,
         rng_seed: RngSeed::Fixed(0x5EED_0017),
         ..ProptestConfig::default()
     })]
@@ -299,10 +299,12 @@ proptest! {
 
 /// The seeded robust problems the two ISA children solve (the same in every process: proptest's
 /// deterministic runner).
+const ISA_CASES: usize = 120;
+
 fn isa_cases() -> Vec<Case> {
     let mut runner = TestRunner::deterministic();
     let strategy = case();
-    (0..40)
+    (0..ISA_CASES)
         .map(|_| {
             strategy
                 .new_tree(&mut runner)
@@ -382,7 +384,7 @@ fn run_isa_child(force_baseline: bool) -> Answers {
             }
         })
         .collect();
-    assert_eq!(answers.len(), 40, "child output:\n{text}");
+    assert_eq!(answers.len(), ISA_CASES, "child output:\n{text}");
     answers
 }
 
@@ -407,5 +409,9 @@ fn baseline_and_avx2_paths_agree() {
             (a, b) => assert_eq!(a, b, "case {i}"),
         }
     }
-    assert!(solved >= 36, "only {solved} of 40 cases solved");
+    // every case is solvable (see `reported_inliers_are_within_the_threshold`)
+    assert_eq!(
+        solved, ISA_CASES,
+        "only {solved} of {ISA_CASES} cases solved"
+    );
 }
