@@ -54,6 +54,15 @@ pub fn grid_error(a: &Homography, b: &Homography) -> f64 {
     worst
 }
 
+/// A refinement start several pixels off `h` (in destination pixels: a 1 % zoom, a little
+/// shear and perspective, a (4, −3) px shift). On clean data the DLT is already within a
+/// fraction of a pixel of the optimum, so a refinement test started from it passes whether or
+/// not the refinement does anything; from this start it must move to the optimum.
+pub fn perturbed(h: &Homography) -> Homography {
+    let s = nalgebra::Matrix3::new(1.01, 0.005, 4.0, -0.004, 0.99, -3.0, 1e-5, -1e-5, 1.0);
+    Homography::from_matrix(s * h.matrix()).unwrap()
+}
+
 /// A homogr pair: tentative matches, validation points, ground truth A→B.
 pub struct HomogrPair {
     pub name: String,

@@ -1,13 +1,16 @@
 //! Calibration of `refine_homography`'s covariance: over many noisy draws of the same problem,
 //! the mean Mahalanobis² of the truth under the reported covariance is the number of free
 //! parameters, 8 (χ²₈), in every mode — forward (noise on the destination points), symmetric
-//! (noise on both images) and Huber (forward, the loss scale inside the noise).
+//! (noise on both images) and Huber (forward, the loss scale inside the noise). Each fit starts
+//! several pixels off the DLT (`perturbed`): the covariance is evaluated where the refinement
+//! ends, so a refinement that did not reach the optimum fails the calibration.
 
 use homog_core::{
     homography_dlt, refine_homography, Homography, Loss, Point2, RefineOptions, Residual,
 };
 use nalgebra::{SMatrix, SVector};
 
+use crate::common::perturbed;
 use crate::scale::Rng;
 
 const DRAWS: usize = 600;
@@ -37,8 +40,14 @@ fn calibration(opts: RefineOptions, noise_on_source: bool, seed: u64) -> (f64, f
         } else {
             src_true.clone()
         };
-        let start = homography_dlt(&src, &dst, None).unwrap();
+        let start = perturbed(&homography_dlt(&src, &dst, None).unwrap());
         let r = refine_homography(&src, &dst, &start, &opts).unwrap();
+        assert!(
+            r.rms < r.initial_rms,
+            "{opts:?}: {} ≥ {}",
+            r.rms,
+            r.initial_rms
+        );
         assert!(
             r.converged,
             "{opts:?} {} {} {}",

@@ -205,9 +205,10 @@ fn prosac_solves_five_percent_inliers() {
         p.error_to_truth(&r.h)
     );
     // without the quality order, 10 000 hypotheses are not enough at 5 %
-    let plain = estimate_homography(&p.src, &p.dst, &RobustOptions::default());
-    if let Ok(r) = plain {
-        assert_eq!(r.stop_reason, StopReason::MaxIterations);
+    // (it either runs out of iterations or finds no consensus; anything else fails)
+    match estimate_homography(&p.src, &p.dst, &RobustOptions::default()) {
+        Ok(r) => assert_eq!(r.stop_reason, StopReason::MaxIterations),
+        Err(e) => assert!(matches!(e, homog_core::Error::NoConsensus { .. }), "{e}"),
     }
 }
 

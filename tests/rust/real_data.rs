@@ -1,6 +1,6 @@
 //! Real data: the homogr pairs in tests/data/homogr (see its README for the source).
 
-use crate::common::{load_homogr, load_homogr_sift};
+use crate::common::{load_homogr, load_homogr_sift, perturbed};
 use homog_core::{
     estimate_homography, homography_dlt, refine_homography, Point2, RefineOptions, RobustMethod,
     RobustOptions,
@@ -18,8 +18,16 @@ fn homogr_dlt_plus_refinement_on_true_inliers() {
         if s.len() < 8 {
             continue;
         }
-        let h = homography_dlt(&s, &d, None).unwrap();
-        let r = refine_homography(&s, &d, &h, &RefineOptions::default()).unwrap();
+        // started several pixels off the DLT, which alone is already close to the bar
+        let start = perturbed(&homography_dlt(&s, &d, None).unwrap());
+        let r = refine_homography(&s, &d, &start, &RefineOptions::default()).unwrap();
+        assert!(
+            r.rms < r.initial_rms,
+            "{}: {} ≥ {}",
+            p.name,
+            r.rms,
+            r.initial_rms
+        );
         errs.push(p.validation_error(&r.h));
     }
     assert!(errs.len() >= 15, "{} pairs with ≥ 8 inliers", errs.len());

@@ -86,9 +86,24 @@ fn refinement_recovers_noise_level_and_covariance_is_consistent() {
         src.push(p);
         dst.push(Point2::new(q.x + r * t.cos(), q.y + r * t.sin()));
     }
-    let start = homography_dlt(&src, &dst, None).unwrap();
+    // from a start several pixels off (the DLT is already at the optimum to a fraction of a
+    // pixel): the refinement must reach the optimum, the one it also reaches from the DLT
+    let dlt = homography_dlt(&src, &dst, None).unwrap();
+    let start = crate::common::perturbed(&dlt);
+    assert!(crate::common::grid_error(&start, &truth) > 5.0);
     let r = refine_homography(&src, &dst, &start, &RefineOptions::default()).unwrap();
-    assert!(r.rms <= r.initial_rms + 1e-12);
+    assert!(
+        r.converged && r.rms < 0.5 * r.initial_rms,
+        "{} vs {}",
+        r.rms,
+        r.initial_rms
+    );
+    let from_dlt = refine_homography(&src, &dst, &dlt, &RefineOptions::default()).unwrap();
+    let same = crate::common::rel_diff(r.h.matrix(), from_dlt.h.matrix());
+    assert!(
+        same < 1e-7,
+        "optimum from the perturbed start vs from the DLT: {same:e}"
+    );
     assert!(
         (r.rms / sigma - 1.0).abs() < 0.1,
         "rms {} for σ {sigma}",
@@ -111,7 +126,7 @@ fn refinement_recovers_noise_level_and_covariance_is_consistent() {
             tv[i]
         );
     }
-    // symmetric residual and robust losses run and do not make things worse than the start
+    // symmetric residual and robust losses reach the truth (to 2 px) from the same start
     for opts in [
         RefineOptions {
             residual: Residual::Symmetric,
