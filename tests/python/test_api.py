@@ -159,6 +159,10 @@ def test_refine_improves_and_reports_covariance() -> None:
     r = homog.refine_homography(p.src, p.dst, start)
     assert isinstance(r, homog.RefineResult)
     assert r.rms < r.initial_rms and 0.5 < r.rms < 1.5 and r.sigma >= r.rms
+    # the optimum: the same H as refined from the DLT (the 4-point start is pixels off it)
+    best = homog.refine_homography(p.src, p.dst, homog.homography_dlt(p.src, p.dst))
+    assert np.allclose(r.H, best.H, rtol=1e-7, atol=1e-10)
+    assert not np.allclose(start / start[2, 2], best.H, rtol=1e-3, atol=1e-6)
     assert r.H.shape == (3, 3) and r.H[2, 2] == 1.0 and r.normalization == "h33"
     assert r.covariance.shape == r.covariance_unit.shape == (9, 9)
     assert np.allclose(r.covariance, r.covariance_unit * r.sigma**2)
