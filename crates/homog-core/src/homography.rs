@@ -116,6 +116,8 @@ impl Homography {
     ///
     /// ```
     /// assert_eq!(homog_core::Homography::identity().to_rows()[1], [0.0, 1.0, 0.0]);
+    /// let rows = [[2.0, 0.5, 7.0], [0.1, 3.0, -4.0], [1e-3, 2e-3, 1.0]];
+    /// assert_eq!(homog_core::Homography::from_rows(rows).unwrap().to_rows(), rows);
     /// ```
     pub fn to_rows(&self) -> [[f64; 3]; 3] {
         // nalgebra converts a matrix to its columns: those of the transpose are the rows
@@ -126,6 +128,8 @@ impl Homography {
     ///
     /// ```
     /// assert_eq!(homog_core::Homography::identity().to_row_major()[4], 1.0);
+    /// let h = homog_core::Homography::from_rows([[2.0, 0.5, 7.0], [0.1, 3.0, -4.0], [1e-3, 2e-3, 1.0]]);
+    /// assert_eq!(h.unwrap().to_row_major(), [2.0, 0.5, 7.0, 0.1, 3.0, -4.0, 1e-3, 2e-3, 1.0]);
     /// ```
     pub fn to_row_major(&self) -> [f64; 9] {
         let mut out = [0.0; 9];
