@@ -250,7 +250,9 @@ impl Homography {
     /// ```
     #[must_use]
     pub fn compose(&self, first: &Homography) -> Homography {
-        let m = self.m * first.m;
+        // each factor scaled to its largest entry 1 (the map is scale-free), so that the
+        // product of two valid maps cannot overflow to a non-finite matrix
+        let m = (self.m / self.m.amax()) * (first.m / first.m.amax());
         self_normalized(m, Normalization::H33).unwrap_or(Homography {
             m,
             normalization: Normalization::Unnormalized,
@@ -284,6 +286,7 @@ fn self_normalized(m: Matrix3<f64>, how: Normalization) -> Option<Homography> {
 }
 
 fn unit_norm(m: &Matrix3<f64>) -> Matrix3<f64> {
+    let m = &(m / m.amax());
     let n = m.norm();
     // Fix the sign: h33 ≥ 0, or (when h33 ≈ 0) the largest-magnitude entry positive.
     let pivot = if m[(2, 2)].abs() >= H33_RELATIVE_TOLERANCE * n {
@@ -354,12 +357,14 @@ pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
             index: r * 3 + c,
         });
     }
-    let n = m.norm();
-    if !(n > 0.0) {
+    let a = m.amax();
+    if !(a > 0.0) {
         return Err(Error::degenerate("the homography matrix is zero"));
     }
-    // scaled first, so that the products of the terms cannot overflow or underflow
-    let rel = relative_determinant(&(m / n));
+    // scaled first (by the largest entry, whose norm cannot overflow), so that the products of
+    // the terms cannot overflow or underflow
+    let s = m / a;
+    let rel = relative_determinant(&(s / s.norm()));
     if rel <= SINGULAR_RELATIVE_TOLERANCE {
         return Err(Error::degenerate(format!(
             "the homography matrix is singular (|det| / Σ|terms of det| = {rel:.3e})"
@@ -372,6 +377,9 @@ pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
 /// unit Frobenius norm (see [`H33_RELATIVE_TOLERANCE`]).
 pub(crate) fn normalize_matrix(m: &Matrix3<f64>) -> Result<(Matrix3<f64>, Normalization)> {
     check_matrix(m)?;
+    // by the largest entry first: a valid map given at a huge or tiny scale (entries of 1e300)
+    // has a norm that over- or underflows
+    let m = &(m / m.amax());
     let n = m.norm();
     let h33 = m[(2, 2)];
     if h33.abs() >= H33_RELATIVE_TOLERANCE * n {

@@ -316,6 +316,9 @@ pub fn refine_homography(
 ) -> Result<Refinement> {
     validate_correspondences(src, dst, 4)?;
     validate_options(opts)?;
+    // fewer than 4 distinct pairs or a collinear side leave H undetermined: LM would return
+    // an arbitrary matrix of the solution family as if it were the answer
+    crate::types::check_well_posed(src, dst, 4)?;
     let ts = Similarity::hartley(src, None)
         .ok_or_else(|| Error::degenerate("all source points coincide"))?;
     let td = Similarity::hartley(dst, None)
@@ -374,6 +377,12 @@ fn validate_options(opts: &RefineOptions) -> Result<()> {
         return Err(Error::InvalidOption {
             name: "max_iterations",
             reason: "must be at least 1".into(),
+        });
+    }
+    if !(opts.tolerance >= 0.0 && opts.tolerance.is_finite()) {
+        return Err(Error::InvalidOption {
+            name: "tolerance",
+            reason: format!("must be non-negative and finite, got {}", opts.tolerance),
         });
     }
     match opts.loss {

@@ -80,7 +80,9 @@ pub fn homography_dlt_with(
     weights: Option<&[f64]>,
     backend: DltBackend,
 ) -> Result<Homography> {
-    Ok(dlt_diagnostics(src, dst, weights, backend)?.0)
+    dlt_diagnostics(src, dst, weights, backend)
+        .map(|r| r.0)
+        .map_err(|e| crate::types::explain_degenerate(src, dst, 4, e))
 }
 
 /// The DLT with its singular values (descending, of the normalised design matrix).
@@ -95,9 +97,12 @@ pub(crate) fn dlt_diagnostics(
         check_per_point(w, src.len(), "weights", true)?;
         let positive = w.iter().filter(|v| **v > 0.0).count();
         if positive < 4 {
-            return Err(Error::TooFewPoints {
-                needed: 4,
-                got: positive,
+            return Err(Error::InvalidOption {
+                name: "weights",
+                reason: format!(
+                    "only {positive} of {} weights are positive; at least 4 are needed",
+                    w.len()
+                ),
             });
         }
     }
