@@ -63,12 +63,90 @@ impl InputPath {
             InputPath::Stdin => Ok(BufReader::new(Box::new(io::stdin().lock()))),
             InputPath::File(p) => {
                 let name = self.name();
-                if p.is_dir() {
+                let meta = std::fs::metadata(p).with_context(|| name.clone())?;
+                if meta.is_dir() {
                     bail!("{name}: is a directory");
                 }
-                let f = File::open(p).with_context(|| name.clone())?;
-                Ok(BufReader::new(Box::new(f)))
+                Ok(BufReader::new(
+                    open_file(p, &meta).with_context(|| name.clone())?,
+                ))
             }
+        }
+    }
+
+    /// Read the whole input as text, refusing more than `limit` bytes (a whole-file format:
+    /// scene, ellipse, floor and calibration files are a few kB).
+    pub fn read_to_string_limited(&self, limit: u64, what: &str) -> Result<String> {
+        let name = self.name();
+        let mut text = String::new();
+        self.open()?
+            .take(limit + 1)
+            .read_to_string(&mut text)
+            .with_context(|| name.clone())?;
+        if text.len() as u64 > limit {
+            bail!("{name}: not {what} (larger than {} MiB)", limit >> 20);
+        }
+        Ok(text)
+    }
+}
+
+/// Open a file for reading. A FIFO is opened without waiting for a writer (a plain open
+/// blocks until one appears, which hangs on a FIFO nobody writes to): with no writer it reads
+/// as empty, with one it is read as it arrives.
+#[cfg(unix)]
+fn open_file(p: &Path, meta: &std::fs::Metadata) -> io::Result<Box<dyn Read>> {
+    use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+    if meta.file_type().is_fifo() {
+        let f = std::fs::OpenOptions::new()
+            .read(true)
+            .custom_flags(libc::O_NONBLOCK)
+            .open(p)?;
+        return Ok(Box::new(Fifo {
+            file: f,
+            opened: std::time::Instant::now(),
+            got_data: false,
+        }));
+    }
+    Ok(Box::new(File::open(p)?))
+}
+
+#[cfg(not(unix))]
+fn open_file(p: &Path, _meta: &std::fs::Metadata) -> io::Result<Box<dyn Read>> {
+    Ok(Box::new(File::open(p)?))
+}
+
+/// How long a FIFO that has no writer yet is waited for before it reads as empty.
+#[cfg(unix)]
+const FIFO_WRITER_WAIT: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// A FIFO opened non-blocking, read as a blocking stream: "no data yet" (`WouldBlock`) waits
+/// a millisecond and retries; end of file before any data (no writer has opened it yet) is
+/// retried for [`FIFO_WRITER_WAIT`], so that a writer started just after homog is not missed;
+/// after that, or after data, end of file is the end.
+#[cfg(unix)]
+struct Fifo {
+    file: File,
+    opened: std::time::Instant,
+    got_data: bool,
+}
+
+#[cfg(unix)]
+impl Read for Fifo {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        loop {
+            match self.file.read(buf) {
+                Err(e) if e.kind() == io::ErrorKind::WouldBlock => {}
+                Ok(0)
+                    if !buf.is_empty()
+                        && !self.got_data
+                        && self.opened.elapsed() < FIFO_WRITER_WAIT => {}
+                Ok(n) => {
+                    self.got_data |= n > 0;
+                    return Ok(n);
+                }
+                other => return other,
+            }
+            std::thread::sleep(std::time::Duration::from_millis(1));
         }
     }
 }
@@ -377,6 +455,12 @@ pub fn read_correspondences(
     let mut reader = input.open()?;
     let mut skipped = 0;
     let first = peek_first_byte(&mut reader, &mut skipped).with_context(|| name.clone())?;
+    if first == Some(b'[') {
+        bail!(
+            "{name}: a JSON array is not a correspondence file (give an object \
+             {{\"src\": [[x, y], …], \"dst\": […]}} or rows of 4 numbers)"
+        );
+    }
     if first == Some(b'{') {
         if columns.is_some() {
             bail!("{name}: --columns does not apply to JSON input");

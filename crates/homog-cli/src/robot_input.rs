@@ -19,19 +19,16 @@ use homog_core::robot::{
 use homog_core::Point2;
 use nalgebra::Matrix3;
 use serde_json::{Map, Value};
-use std::io::Read;
 
 use crate::input::{check_lengths, json_error, numbers_of, points_of, InputPath, Plan, Table};
 
 /// Read the whole input as text, with the number of lines before its first non-blank byte.
 fn read_text(input: &InputPath) -> Result<String> {
-    let mut text = String::new();
-    input
-        .open()?
-        .read_to_string(&mut text)
-        .with_context(|| input.name())?;
-    Ok(text)
+    input.read_to_string_limited(MAX_FILE_BYTES, "a robot input file")
 }
+
+/// Ellipse, floor and calibration files larger than this are refused (real ones are a few kB).
+const MAX_FILE_BYTES: u64 = 64 << 20;
 
 fn leading_lines(text: &str) -> (usize, &str) {
     let trimmed = text.trim_start();
@@ -152,6 +149,9 @@ pub fn read_ellipses(input: &InputPath) -> Result<Vec<Ellipse>> {
             .map_err(|e| anyhow!("{name}:{line}: {e}"))?,
         );
     }
+    if out.is_empty() {
+        bail!("{name}: no ellipses (the input has no data lines)");
+    }
     Ok(out)
 }
 
@@ -181,6 +181,9 @@ pub fn read_floor(input: &InputPath) -> Result<(Vec<Point2>, Vec<Point2>)> {
             .map_err(|e| anyhow!("{name}:{line}: {e} (rows are \"X_mm Y_mm u v\")"))?;
         floor.push(Point2::new(vals[0], vals[1]));
         image.push(Point2::new(vals[2], vals[3]));
+    }
+    if floor.is_empty() {
+        bail!("{name}: no floor positions (the input has no data lines)");
     }
     Ok((floor, image))
 }

@@ -167,7 +167,9 @@ fn parse_clicks(obj: &Map<String, Value>, pitch: &Pitch) -> Result<Vec<Click>> {
 /// Read and validate a scene file. Errors name the file (and the entry).
 pub fn read_scene(path: &Path) -> Result<Scene> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read"))?;
+    // a scene is a few kB; the limit bounds what a wrong file (or 100 MB of blanks) costs
+    let text = crate::input::InputPath::File(path.to_path_buf())
+        .read_to_string_limited(16 << 20, "a scene file")?;
     let value: Value = serde_json::from_str(&text).map_err(|e| json_error(&name, &e, 0))?;
     parse_scene(&name, path.parent(), &value).with_context(|| name.clone())
 }

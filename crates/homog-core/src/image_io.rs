@@ -35,8 +35,13 @@ pub fn read_image(path: &Path) -> Result<DynamicImage> {
     let fail = |reason: String| Error::Image {
         reason: format!("{name}: {reason}"),
     };
-    if path.is_dir() {
+    let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+    if meta.is_dir() {
         return Err(fail("is a directory".into()));
+    }
+    // a FIFO or device would block (or never end) where an image file needs its whole length
+    if !meta.is_file() {
+        return Err(fail("not a regular file (a FIFO, socket or device)".into()));
     }
     let mut reader = ImageReader::open(path)
         .map_err(|e| fail(e.to_string()))?

@@ -84,4 +84,4 @@ pub use solvers::{
     homography_4pt, homography_dlt, homography_dlt_with, homography_gauss_jordan, solve_4pt,
     DltBackend, SampleRejection, SeedSolution,
 };
-pub use types::{validate_correspondences, Point2};
+pub use types::{validate_correspondences, Point2, MAX_COORDINATE};

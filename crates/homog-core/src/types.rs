@@ -40,7 +40,7 @@ pub(crate) fn check_lengths(src: &[Point2], dst: &[Point2], needed: usize) -> Re
 /// Largest coordinate magnitude accepted in a point: beyond it the solvers' sums of squares and
 /// products of three coordinates can overflow `f64` (a value of 1e300 is a unit error, not a
 /// position). Real data (pixels, metres, UTM offsets of 10⁷) are far below it.
-pub(crate) const MAX_COORDINATE: f64 = 1e100;
+pub const MAX_COORDINATE: f64 = 1e100;
 
 /// Check that every point is finite and at most [`MAX_COORDINATE`] in magnitude; the error
 /// names the input and the first bad index ([`Error::NonFinite`] / [`Error::InvalidInput`]).

@@ -3,7 +3,7 @@
 
 use std::io::{Read, Write};
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use homog_core::{Homography, Point2};
 
 use crate::cli::PointFormat;
@@ -61,6 +61,19 @@ impl PointSink {
 
 /// `place` (only evaluated on error) names the input position, e.g. `points.txt:3`.
 fn map_point(h: &Homography, p: Point2, place: impl FnOnce() -> String) -> Result<Point2> {
+    // the core's input rule: a coordinate beyond MAX_COORDINATE is a unit error, not a point
+    if !(p.x.abs().max(p.y.abs()) <= homog_core::MAX_COORDINATE)
+        && p.x.is_finite()
+        && p.y.is_finite()
+    {
+        bail!(
+            "{}: coordinate of ({}, {}) is too large (|value| > {:e}; rescale the points)",
+            place(),
+            p.x,
+            p.y,
+            homog_core::MAX_COORDINATE
+        );
+    }
     h.try_map(p).ok_or_else(|| {
         anyhow!(
             "{}: point ({}, {}) maps to infinity under the homography",

@@ -286,7 +286,10 @@ mod tests {
         let w = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0];
         assert_eq!(
             homography_dlt(&s, &d, Some(&w)),
-            Err(Error::TooFewPoints { needed: 4, got: 3 })
+            Err(Error::InvalidOption {
+                name: "weights",
+                reason: "only 3 of 6 weights are positive; at least 4 are needed".into()
+            })
         );
     }
 }
