@@ -250,9 +250,12 @@ impl Homography {
     /// ```
     #[must_use]
     pub fn compose(&self, first: &Homography) -> Homography {
-        // each factor scaled to its largest entry 1 (the map is scale-free), so that the
-        // product of two valid maps cannot overflow to a non-finite matrix
-        let m = (self.m / self.m.amax()) * (first.m / first.m.amax());
+        let mut m = self.m * first.m;
+        if !m.iter().all(|v| v.is_finite()) {
+            // two valid maps at huge scales: the product overflowed; the map is scale-free, so
+            // multiply the factors scaled to their largest entry 1
+            m = (self.m / self.m.amax()) * (first.m / first.m.amax());
+        }
         self_normalized(m, Normalization::H33).unwrap_or(Homography {
             m,
             normalization: Normalization::Unnormalized,
@@ -285,9 +288,22 @@ fn self_normalized(m: Matrix3<f64>, how: Normalization) -> Option<Homography> {
     }
 }
 
-fn unit_norm(m: &Matrix3<f64>) -> Matrix3<f64> {
-    let m = &(m / m.amax());
+/// `(m, ‖m‖_F)`, with `m` first scaled to its largest entry 1 when its norm would over- or
+/// underflow (a valid map given at a huge or tiny scale, entries of 1e300): a homography is
+/// scale-free. Matrices of ordinary scale are returned as they are, bit for bit.
+fn scaled_for_norm(m: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
     let n = m.norm();
+    if n.is_finite() && n >= 1e-150 {
+        (*m, n)
+    } else {
+        let s = m / m.amax();
+        let n = s.norm();
+        (s, n)
+    }
+}
+
+fn unit_norm(m: &Matrix3<f64>) -> Matrix3<f64> {
+    let (m, n) = scaled_for_norm(m);
     // Fix the sign: h33 ≥ 0, or (when h33 ≈ 0) the largest-magnitude entry positive.
     let pivot = if m[(2, 2)].abs() >= H33_RELATIVE_TOLERANCE * n {
         m[(2, 2)]
@@ -377,15 +393,12 @@ pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
 /// unit Frobenius norm (see [`H33_RELATIVE_TOLERANCE`]).
 pub(crate) fn normalize_matrix(m: &Matrix3<f64>) -> Result<(Matrix3<f64>, Normalization)> {
     check_matrix(m)?;
-    // by the largest entry first: a valid map given at a huge or tiny scale (entries of 1e300)
-    // has a norm that over- or underflows
-    let m = &(m / m.amax());
-    let n = m.norm();
+    let (m, n) = scaled_for_norm(m);
     let h33 = m[(2, 2)];
     if h33.abs() >= H33_RELATIVE_TOLERANCE * n {
         Ok((m / h33, Normalization::H33))
     } else {
-        Ok((unit_norm(m), Normalization::UnitNorm))
+        Ok((unit_norm(&m), Normalization::UnitNorm))
     }
 }
 

@@ -154,9 +154,36 @@ pub fn to_py_err(e: Error) -> PyErr {
     }
 }
 
+/// The environment variable that arms [`force_panic_for_tests`].
+const FORCE_PANIC_VAR: &str = "HOMOG_TEST_FORCE_PANIC";
+
+/// Test-only: panic inside the extension when `HOMOG_TEST_FORCE_PANIC=1` is set, to check that
+/// a panic (always a bug: bad input is a `HomogError`) surfaces as pyo3's `PanicException` and
+/// the interpreter lives on; without the variable it raises `InvalidOptionError`.
+///
+/// Panics are deliberately not converted to a `HomogError`: that is a `ValueError`, and
+/// `except ValueError` around a call meant for bad input would then swallow a bug.
+/// `PanicException` derives from `BaseException`, so only a bare `except` (or one naming it)
+/// catches it.
+#[pyfunction]
+#[pyo3(name = "_force_panic_for_tests")]
+fn force_panic_for_tests() -> PyResult<()> {
+    if std::env::var(FORCE_PANIC_VAR).is_ok_and(|v| v == "1") {
+        panic!("homog: forced panic for tests ({FORCE_PANIC_VAR}=1)");
+    }
+    Err(InvalidOptionError::new_err(format!(
+        "_force_panic_for_tests only panics with {FORCE_PANIC_VAR}=1 in the environment"
+    )))
+}
+
 /// Add the exception classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // private, for tests: `setattr` keeps it out of `__all__`
+    m.setattr(
+        "_force_panic_for_tests",
+        wrap_pyfunction!(force_panic_for_tests, m)?,
+    )?;
     m.add("HomogError", py.get_type::<HomogError>())?;
     m.add("DegenerateError", py.get_type::<DegenerateError>())?;
     m.add("NoConsensusError", py.get_type::<NoConsensusError>())?;
