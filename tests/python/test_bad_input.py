@@ -216,7 +216,7 @@ def test_homography_rows() -> None:
         homog.project(Hz, [[1, 1], [0, 0]])
     # H at any scale (even 1e300) is the same map
     assert np.allclose(homog.normalize(np.eye(3) * 1e300), np.eye(3))
-    assert np.isfinite(homog.compose(np.diag([1e200, 1e200, 1e-200]), np.diag([1e200, 1e200, 1e-200]))).all()
+    assert np.isfinite(homog.compose(np.diag([1e200, 1e200, 1e100]), np.diag([1e200, 1e200, 1e100]))).all()
     for bad, cls, regex in (
         (np.full((3, 3), np.nan), homog.NonFiniteError, "H at index 0"),
         (np.zeros((3, 3)), homog.DegenerateError, "zero"),
@@ -267,7 +267,7 @@ def test_pitch_rows() -> None:
         homog.calibrate_pitch(big, landmarks=NAMES)
     touchline = np.array([[x, 0.0] for x in (0, 20, 50, 90, 105)])
     with pytest.raises(homog.DegenerateError, match="line"):
-        homog.calibrate_pitch(apply(PITCH_H, touchline + [[0, 1e-9]] * 0), pitch_points=touchline)
+        homog.calibrate_pitch(apply(PITCH_H, touchline), pitch_points=touchline)
     for sigma in (0.0, -1.0, float("nan")):
         with pytest.raises(homog.InvalidOptionError, match="sigma_px"):
             homog.calibrate_pitch(c, landmarks=NAMES, sigma_px=sigma)

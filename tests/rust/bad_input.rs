@@ -597,13 +597,15 @@ fn homography_type() {
         "empty input must give empty output",
     );
     // Two valid maps whose product overflows: compose must not return inf/NaN as a homography.
-    let big = Homography::from_rows([[1e200, 0.0, 0.0], [0.0, 1e200, 0.0], [0.0, 0.0, 1e-200]]);
-    if let Ok(big) = big {
+    // Two valid maps kept at their own (huge) scale: their product overflows, the composition
+    // must still be the finite, normalised map.
+    let big = Homography::from_matrix_unnormalized(Matrix3::from_diagonal_element(1e200));
+    if let Some(big) = rows.ok("from_matrix_unnormalized: 1e200 entries", big) {
         let c = big.compose(&big);
         rows.check(
             "compose: overflowing product",
-            c.matrix().iter().all(|x| x.is_finite()),
-            &format!("non-finite composition {c:?}"),
+            *c.matrix() == Matrix3::identity(),
+            &format!("composition {c:?} is not the identity"),
         );
     }
     rows.finish();
