@@ -964,14 +964,14 @@ fn robot_detection_and_calibration() {
             "robot height NaN",
             RobotOptions {
                 robot_height_mm: f64::NAN,
-                ..opts.clone()
+                ..opts
             },
         ),
         (
             "displacement -1",
             RobotOptions {
                 displacement_mm: Some(-1.0),
-                ..opts.clone()
+                ..opts
             },
         ),
     ] {
@@ -989,7 +989,7 @@ fn robot_detection_and_calibration() {
             &k,
             &RobotOptions {
                 max_spread_deg: f64::NAN,
-                ..opts.clone()
+                ..opts
             },
         ),
         is!(InvalidOption),
@@ -1165,7 +1165,7 @@ fn warp_and_drawing() {
             None,
             &RenderOptions {
                 noise: f64::NAN,
-                ..ro.clone()
+                ..ro
             },
         ),
         is!(InvalidInput),
@@ -1217,6 +1217,32 @@ fn warp_and_drawing() {
             is!(InvalidInput),
             &[],
         );
+    }
+    // the drawing primitives clip: NaN, infinite and huge coordinates or widths draw nothing
+    // (or the visible part) and never panic, on a small and on an empty image
+    let odd = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1e300,
+        -1e300,
+        3.0,
+    ];
+    for (w, h) in [(8, 8), (0, 0), (1, 1)] {
+        let mut img = RgbImage::new(w, h);
+        let c = Rgb([255, 0, 0]);
+        for &x in &odd {
+            for &r in &odd {
+                use homog_core::pitch::draw;
+                draw::draw_segment(&mut img, p(x, 2.0), p(5.0, x), c, r);
+                draw::draw_polyline(&mut img, &[p(x, 1.0), p(2.0, 2.0), p(4.0, x)], c, r);
+                draw::draw_ellipse(&mut img, p(x, 3.0), r, 2.0, c);
+                draw::draw_disc(&mut img, p(3.0, 3.0), r, c);
+                draw::draw_ring(&mut img, p(3.0, x), r, c, 1.0);
+                draw::draw_cross(&mut img, p(x, x), r, c, r);
+            }
+        }
+        rows.count += 1;
     }
     rows.err(
         "birds_eye: 0×0 frame",

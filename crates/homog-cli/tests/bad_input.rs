@@ -193,9 +193,9 @@ fn crc32(bytes: &[u8]) -> u32 {
 }
 
 /// A PNG chunk: length, type, data, CRC.
-fn chunk(kind: &[u8; 4], body: &[u8]) -> Vec<u8> {
+fn chunk(kind: [u8; 4], body: &[u8]) -> Vec<u8> {
     let mut out = (body.len() as u32).to_be_bytes().to_vec();
-    out.extend_from_slice(kind);
+    out.extend_from_slice(&kind);
     out.extend_from_slice(body);
     out.extend_from_slice(&crc32(&[&kind[..], body].concat()).to_be_bytes());
     out
@@ -206,9 +206,9 @@ fn png_header_only(w: u32, h: u32) -> Vec<u8> {
     let ihdr = [&w.to_be_bytes()[..], &h.to_be_bytes()[..], &[8, 2, 0, 0, 0]].concat();
     [
         &b"\x89PNG\r\n\x1a\n"[..],
-        &chunk(b"IHDR", &ihdr),
-        &chunk(b"IDAT", &[]),
-        &chunk(b"IEND", &[]),
+        &chunk(*b"IHDR", &ihdr),
+        &chunk(*b"IDAT", &[]),
+        &chunk(*b"IEND", &[]),
     ]
     .concat()
 }
@@ -239,7 +239,8 @@ fn fixtures(dir: &Path) {
     let trailing: String = body
         .iter()
         .map(|l| format!("{},\n", l.split_whitespace().collect::<Vec<_>>().join(",")))
-        .collect();
+        .collect::<Vec<_>>()
+        .concat();
     w("trailing_comma.csv", trailing.as_bytes());
     w("empty.txt", b"");
     w("comments_only.txt", b"# nothing\n\n   \n# here\n");
@@ -253,7 +254,8 @@ fn fixtures(dir: &Path) {
     w("duplicate.txt", dup.as_bytes());
     let line: String = (0..20)
         .map(|i| format!("{} {} {} {}\n", i, 2 * i, i * 3 + 1, i + 7))
-        .collect();
+        .collect::<Vec<_>>()
+        .concat();
     w("collinear.txt", line.as_bytes());
     // JSON correspondences
     w("wrong_types.json", br#"{"src": "abc", "dst": [[1, 2]]}"#);
@@ -406,12 +408,12 @@ fn running_as_root() -> bool {
 
 #[test]
 fn point_tables_json_and_h_files() {
+    use Expect::{Fail, Succeed};
     let dir = scratch("tables");
     fixtures(&dir);
     let mut rows = Rows::default();
     let mut row =
         |name: &str, words: &[&str], e: Expect| rows.row(name, &args(&dir, words), None, &e);
-    use Expect::{Fail, Succeed};
     // solve: CSV / text tables
     row(
         "solve: missing column",
@@ -669,12 +671,11 @@ fn point_tables_json_and_h_files() {
         &["batch", "@batch_bad.jsonl"],
         Fail(2, &["2 of 3 problems failed", "malformed"]),
     );
-    drop(row);
     // 100 MB of whitespace, generated here: every reader stops fast without holding it all
     let blank = dir.join("blank.txt");
     {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&blank).unwrap());
-        let chunk = [b' '; 1 << 20];
+        let chunk = vec![b' '; 1 << 20];
         for i in 0..100 {
             f.write_all(&chunk).unwrap();
             if i % 10 == 0 {
@@ -720,12 +721,12 @@ fn point_tables_json_and_h_files() {
 
 #[test]
 fn images_scenes_and_robot_inputs() {
+    use Expect::{Fail, Succeed};
     let dir = scratch("images");
     fixtures(&dir);
     let mut rows = Rows::default();
     let mut row =
         |name: &str, words: &[&str], e: Expect| rows.row(name, &args(&dir, words), None, &e);
-    use Expect::{Fail, Succeed};
     let h = "%cli/H_truth.json";
     // warp
     row(
@@ -1046,6 +1047,5 @@ fn images_scenes_and_robot_inputs() {
         ],
         Fail(2, &["recursion limit"]),
     );
-    drop(row);
     rows.finish();
 }

@@ -77,11 +77,57 @@ fn to_point(p: Point2) -> Point<i32> {
     Point::new(p.x.round() as i32, p.y.round() as i32)
 }
 
-/// Fill a convex polygon (anti-aliased edges); vertices that round to the same pixel are
-/// merged (imageproc refuses a closed or repeated path).
+/// The signed distance of a point inside one edge of the clipping window at the given limit.
+type EdgeDistance = fn(Point2, f64) -> f64;
+
+/// Clip a convex polygon to the image rectangle grown by [`CLIP_MARGIN`] (Sutherland–Hodgman):
+/// a huge shape (a width or radius of 1e300 px) keeps only its visible part, whose vertices
+/// fit the `i32` pixel grid of the fill (imageproc's fill overflows beyond it). Empty when a
+/// vertex is not finite.
+fn clip_polygon(poly: &[Point2], width: u32, height: u32) -> Vec<Point2> {
+    if !poly.iter().all(|p| p.x.is_finite() && p.y.is_finite()) {
+        return Vec::new();
+    }
+    let (x1, y1) = (
+        f64::from(width) + CLIP_MARGIN,
+        f64::from(height) + CLIP_MARGIN,
+    );
+    // each edge of the window as (signed distance inside, the edge's coordinate)
+    let edges: [(EdgeDistance, f64); 4] = [
+        (|p, _| p.x + CLIP_MARGIN, 0.0),
+        (|p, lim| lim - p.x, x1),
+        (|p, _| p.y + CLIP_MARGIN, 0.0),
+        (|p, lim| lim - p.y, y1),
+    ];
+    let mut out = poly.to_vec();
+    for (dist, lim) in edges {
+        let input = std::mem::take(&mut out);
+        for (i, &b) in input.iter().enumerate() {
+            let a = input[(i + input.len() - 1) % input.len()];
+            let (da, db) = (dist(a, lim), dist(b, lim));
+            if (da >= 0.0) != (db >= 0.0) {
+                out.push(a + (b - a) * (da / (da - db)));
+            }
+            if db >= 0.0 {
+                out.push(b);
+            }
+        }
+    }
+    // a crossing computed from far-off vertices (1e300) carries their round-off: put it back
+    // on the window, where it belongs
+    for p in &mut out {
+        p.x = p.x.clamp(-CLIP_MARGIN, x1);
+        p.y = p.y.clamp(-CLIP_MARGIN, y1);
+    }
+    out
+}
+
+/// Fill a convex polygon (anti-aliased edges), clipped to the image first; vertices that round
+/// to the same pixel are merged (imageproc refuses a closed or repeated path).
 fn fill_polygon(img: &mut RgbImage, poly: &[Point2], colour: Rgb<u8>) {
+    let poly = clip_polygon(poly, img.width(), img.height());
     let mut pts: Vec<Point<i32>> = Vec::with_capacity(poly.len());
-    for p in poly {
+    for p in &poly {
         let q = to_point(*p);
         if pts.last() != Some(&q) {
             pts.push(q);
