@@ -169,7 +169,8 @@ pub fn read_scene(path: &Path) -> Result<Scene> {
     let name = path.display().to_string();
     // a scene is a few kB; the limit bounds what a wrong file (or 100 MB of blanks) costs
     let text = crate::input::InputPath::File(path.to_path_buf())
-        .read_to_string_limited(16 << 20, "a scene file")?;
+        .read_to_string_limited(16 << 20, "a scene file")
+        .map_err(|e| anyhow!("cannot read scene: {e:#}"))?;
     let value: Value = serde_json::from_str(&text).map_err(|e| json_error(&name, &e, 0))?;
     parse_scene(&name, path.parent(), &value).with_context(|| name.clone())
 }
