@@ -21,7 +21,8 @@
 //! ```
 //!
 //! Shape and dtype problems are caught in `convert.rs` before homog-core is called and raise
-//! plain `ValueError` / `TypeError`.
+//! plain `ValueError` / `TypeError`. A panic (a bug, never bad input) is left as pyo3's
+//! `PanicException` (see `force_panic_for_tests`); `docs/errors.md` has the whole table.
 
 use homog_core::Error;
 use pyo3::create_exception;
