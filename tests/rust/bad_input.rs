@@ -282,8 +282,8 @@ fn correspondence_solvers() {
         rows.err(
             &row("all identical"),
             solve(&same, &same),
-            |e| matches!(e, Error::TooFewDistinct { .. } | Error::Degenerate { .. }),
-            &[],
+            is!(TooFewDistinct),
+            &["1 distinct", "duplicates"],
         );
         let mut one_src = s.clone();
         one_src.iter_mut().for_each(|q| *q = p(5.0, 5.0));
@@ -706,8 +706,8 @@ fn pitch_calibration_and_offside() {
     rows.err(
         "calibrate: a duplicated landmark",
         calibrate_pitch(&dup, &opts),
-        |e| matches!(e, Error::Degenerate { .. } | Error::TooFewDistinct { .. }),
-        &[],
+        is!(Degenerate),
+        &["general position", "centre_mark"],
     );
     let touchline: Vec<Click> = [0.0, 20.0, 50.0, 90.0, 105.0]
         .iter()
@@ -723,8 +723,8 @@ fn pitch_calibration_and_offside() {
     rows.err(
         "calibrate: all identical",
         calibrate_pitch(&same, &opts),
-        |e| matches!(e, Error::Degenerate { .. } | Error::TooFewDistinct { .. }),
-        &[],
+        is!(Degenerate),
+        &["general position"],
     );
     for s in [0.0, -1.0, f64::NAN] {
         rows.err(
@@ -791,7 +791,7 @@ fn pitch_calibration_and_offside() {
     rows.err(
         "offside: 1e300 attacker",
         cal.offside(p(1e300, 1.0), &[d], None, Attacking::Right),
-        |e| matches!(e, Error::InvalidInput { .. } | Error::AtInfinity { .. }),
+        is!(InvalidInput),
         &[],
     );
     rows.finish();
@@ -948,7 +948,7 @@ fn robot_detection_and_calibration() {
     rows.err(
         "calibrate_camera: NaN conic",
         calibrate_camera(&nan, &k, &opts),
-        |e| matches!(e, Error::NonFinite { .. } | Error::InvalidInput { .. }),
+        is!(NonFinite),
         &["conic"],
     );
     rows.err(
@@ -1063,13 +1063,13 @@ fn robot_detection_and_calibration() {
     rows.err(
         "Ellipse::from_parameters: NaN axis",
         Ellipse::from_parameters(p(1.0, 1.0), [f64::NAN, 1.0], 0.0),
-        |e| matches!(e, Error::InvalidInput { .. } | Error::NonFinite { .. }),
+        is!(InvalidInput),
         &[],
     );
     rows.err(
         "Ellipse::from_parameters: zero axis",
         Ellipse::from_parameters(p(1.0, 1.0), [0.0, 1.0], 0.0),
-        |e| matches!(e, Error::InvalidInput { .. } | Error::Degenerate { .. }),
+        is!(InvalidInput),
         &[],
     );
     rows.finish();
@@ -1151,7 +1151,7 @@ fn warp_and_drawing() {
     rows.err(
         "render_broadcast_frame: NaN ball",
         render_broadcast_frame(&pitch, &ph, 64, 48, &[], Some(p(f64::NAN, 1.0)), &ro),
-        |e| matches!(e, Error::NonFinite { .. } | Error::InvalidInput { .. }),
+        is!(InvalidInput),
         &["ball"],
     );
     rows.err(
