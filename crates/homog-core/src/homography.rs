@@ -261,7 +261,12 @@ impl Homography {
     /// ```
     #[must_use]
     pub fn compose(&self, first: &Homography) -> Homography {
-        let m = self.m * first.m;
+        let mut m = self.m * first.m;
+        if !m.iter().all(|v| v.is_finite()) {
+            // two valid maps at huge scales: the product overflowed; the map is scale-free, so
+            // multiply the factors scaled to their largest entry 1
+            m = (self.m / self.m.amax()) * (first.m / first.m.amax());
+        }
         self_normalized(m, Normalization::H33).unwrap_or(Homography {
             m,
             normalization: Normalization::Unnormalized,
@@ -294,8 +299,22 @@ fn self_normalized(m: Matrix3<f64>, how: Normalization) -> Option<Homography> {
     }
 }
 
-fn unit_norm(m: &Matrix3<f64>) -> Matrix3<f64> {
+/// `(m, ‖m‖_F)`, with `m` first scaled to its largest entry 1 when its norm would over- or
+/// underflow (a valid map given at a huge or tiny scale, entries of 1e300): a homography is
+/// scale-free. Matrices of ordinary scale are returned as they are, bit for bit.
+fn scaled_for_norm(m: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
     let n = m.norm();
+    if n.is_finite() && n >= 1e-150 {
+        (*m, n)
+    } else {
+        let s = m / m.amax();
+        let n = s.norm();
+        (s, n)
+    }
+}
+
+fn unit_norm(m: &Matrix3<f64>) -> Matrix3<f64> {
+    let (m, n) = scaled_for_norm(m);
     // Fix the sign: h33 ≥ 0, or (when h33 ≈ 0) the largest-magnitude entry positive.
     let pivot = if m[(2, 2)].abs() >= H33_RELATIVE_TOLERANCE * n {
         m[(2, 2)]
@@ -365,12 +384,14 @@ pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
             index: r * 3 + c,
         });
     }
-    let n = m.norm();
-    if !(n > 0.0) {
+    let a = m.amax();
+    if !(a > 0.0) {
         return Err(Error::degenerate("the homography matrix is zero"));
     }
-    // scaled first, so that the products of the terms cannot overflow or underflow
-    let rel = relative_determinant(&(m / n));
+    // scaled first (by the largest entry, whose norm cannot overflow), so that the products of
+    // the terms cannot overflow or underflow
+    let s = m / a;
+    let rel = relative_determinant(&(s / s.norm()));
     if rel <= SINGULAR_RELATIVE_TOLERANCE {
         return Err(Error::degenerate(format!(
             "the homography matrix is singular (|det| / Σ|terms of det| = {rel:.3e})"
@@ -383,12 +404,12 @@ pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
 /// unit Frobenius norm (see [`H33_RELATIVE_TOLERANCE`]).
 pub(crate) fn normalize_matrix(m: &Matrix3<f64>) -> Result<(Matrix3<f64>, Normalization)> {
     check_matrix(m)?;
-    let n = m.norm();
+    let (m, n) = scaled_for_norm(m);
     let h33 = m[(2, 2)];
     if h33.abs() >= H33_RELATIVE_TOLERANCE * n {
         Ok((m / h33, Normalization::H33))
     } else {
-        Ok((unit_norm(m), Normalization::UnitNorm))
+        Ok((unit_norm(&m), Normalization::UnitNorm))
     }
 }
 
