@@ -316,8 +316,9 @@ fn scaled_for_norm(m: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
 fn unit_norm(m: &Matrix3<f64>) -> Matrix3<f64> {
     let (m, n) = scaled_for_norm(m);
     // Fix the sign: h33 ≥ 0, or (when h33 ≈ 0) the largest-magnitude entry positive.
-    let pivot = if m[(2, 2)].abs() >= H33_RELATIVE_TOLERANCE * n {
-        m[(2, 2)]
+    let h33 = m.m33;
+    let pivot = if h33.abs() >= H33_RELATIVE_TOLERANCE * n {
+        h33
     } else {
         m.iter()
             .copied()
@@ -405,7 +406,7 @@ pub(crate) fn check_matrix(m: &Matrix3<f64>) -> Result<()> {
 pub(crate) fn normalize_matrix(m: &Matrix3<f64>) -> Result<(Matrix3<f64>, Normalization)> {
     check_matrix(m)?;
     let (m, n) = scaled_for_norm(m);
-    let h33 = m[(2, 2)];
+    let h33 = m.m33;
     if h33.abs() >= H33_RELATIVE_TOLERANCE * n {
         Ok((m / h33, Normalization::H33))
     } else {

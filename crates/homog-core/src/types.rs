@@ -47,9 +47,8 @@ pub const MAX_COORDINATE: f64 = 1e100;
 /// names the input and the first bad index ([`Error::NonFinite`] / [`Error::InvalidInput`]).
 pub(crate) fn check_finite_points(pts: &[Point2], what: &'static str) -> Result<()> {
     let bad = |v: f64| !(v.abs() <= MAX_COORDINATE);
-    match pts.iter().position(|p| bad(p.x) || bad(p.y)) {
-        Some(index) if pts[index].x.is_finite() && pts[index].y.is_finite() => {
-            let p = pts[index];
+    match pts.iter().enumerate().find(|(_, p)| bad(p.x) || bad(p.y)) {
+        Some((index, p)) if p.x.is_finite() && p.y.is_finite() => {
             let v = if bad(p.x) { p.x } else { p.y };
             Err(Error::InvalidInput {
                 what,
@@ -59,7 +58,7 @@ pub(crate) fn check_finite_points(pts: &[Point2], what: &'static str) -> Result<
                 ),
             })
         }
-        Some(index) => Err(Error::NonFinite { what, index }),
+        Some((index, _)) => Err(Error::NonFinite { what, index }),
         None => Ok(()),
     }
 }

@@ -169,7 +169,7 @@ const FORCE_PANIC_VAR: &str = "HOMOG_TEST_FORCE_PANIC";
 #[pyfunction]
 #[pyo3(name = "_force_panic_for_tests")]
 // the panic is the purpose, not an assertion
-#[allow(clippy::manual_assert)]
+#[allow(clippy::manual_assert, clippy::panic)]
 fn force_panic_for_tests() -> PyResult<()> {
     if std::env::var(FORCE_PANIC_VAR).is_ok_and(|v| v == "1") {
         panic!("homog: forced panic for tests ({FORCE_PANIC_VAR}=1)");
