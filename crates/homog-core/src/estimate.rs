@@ -1,5 +1,8 @@
-//! The entry point of robust estimation: validate → Hartley-normalise → robust loop → polish
-//! (DLT refits, then LM) → degeneracy verdict → de-normalise.
+//! The entry point of robust estimation: validation, the per-thread workspace, method
+//! dispatch and de-normalisation. The estimation itself runs in `robust/`: prepare (scrambled,
+//! Hartley-normalised rows) → the loop (sample, solve, score, verify, LO, terminate) → the
+//! polish (DLT rounds, consensus, degeneracy verdict, LM, final mask); this file turns its
+//! normalised result into the [`RobustReport`].
 
 use nalgebra::Matrix3;
 
@@ -7,33 +10,14 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    assess, cost_of, lm_forward, lmeds_search, load, normal_matrix, refit, run, spectrum, Isa,
-    LoScratch, LoopConfig, LoopResult, MagsacScorer, Matrix9, MsacScorer, ProsacSampler,
-    RansacScorer, RobustMethod, RobustOptions, RobustReport, Sampler, Scorer, Scramble, SoaData,
-    UniformSampler, POLISH_MAX_ROUNDS,
+    hypothesise_and_verify, lmeds_search, load, polish, Isa, LoScratch, LoopConfig, MagsacScorer,
+    MsacScorer, PolishSetup, Polished, ProsacSampler, RansacScorer, RobustMethod, RobustOptions,
+    RobustReport, Sampler, Scorer, Scramble, SoaData, UniformSampler,
 };
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 
-/// Minimum consensus: a model needs `min(N, max(MIN_CONSENSUS, 4 + k))` inliers, where `k` is
-/// the support chance alone would give it (see `chance_inliers`).
-pub const MIN_CONSENSUS: usize = 5;
 /// Scatter flatness `λmin/λmax` at or below which the input counts as exactly collinear.
 const COLLINEAR_FLATNESS: f64 = 1e-18;
-/// The final LM fits the points within `LM_WIDTH × threshold` of the DLT model, weighted by
-/// Tukey's biweight `(1 − r²/c²)²` with `c = LM_WIDTH · t` (0.56 at the threshold, 1 at 0),
-/// instead of the hard inliers: cutting the residual distribution at the threshold biases the
-/// fit toward the model that made the cut (on the synthetic benchmark, LS on the hard inliers
-/// was 4–5 % above the least-squares fit to the true inliers at N = 1000–5000; this is within
-/// 2.5 %), and on homogr it halves the seeds with a pair above 5 px. Hard inliers within a
-/// wider band fix the synthetic ratio but hurt homogr; among Tukey widths of 2, 2.5 and 3
-/// thresholds, 2 has the fewest bad seeds on homogr and 3 the best synthetic ratio.
-const LM_WIDTH: f64 = 2.0;
-
-/// LM iterations of the final polish: it starts from the converged DLT refit, and a second
-/// step changes no homogr pair by more than 0.01 px nor the synthetic e_gt, while costing a
-/// pass over the inliers.
-const POLISH_LM_ITERATIONS: usize = 1;
-
 /// Robustly estimate `H` with `x_dst ~ H · x_src` from correspondences with outliers.
 ///
 /// Returns the homography (`h33 = 1`), the inlier mask and the loop's statistics. Errors:
@@ -284,24 +268,30 @@ fn solve(
         isa: Isa::detect(),
         diameter: width.hypot(height),
     };
-    let run = Run {
+    let setup = Setup {
         d,
-        order,
         ranked,
         cfg: &cfg,
         opts,
-        ts,
-        td,
-        area: width * height / (td.scale * td.scale),
+        polish: PolishSetup {
+            d,
+            order,
+            isa: cfg.isa,
+            threshold_px: opts.threshold,
+            dst_scale: td.scale,
+            area: width * height / (td.scale * td.scale),
+            refine: opts.refine,
+        },
     };
-    match opts.method {
-        RobustMethod::Ransac => run.finish(RansacScorer { threshold_sq: t2 }, scratch),
+    let polished = match opts.method {
+        RobustMethod::Ransac => setup.consensus(RansacScorer { threshold_sq: t2 }, scratch),
         RobustMethod::Msac | RobustMethod::LoRansac => {
-            run.finish(MsacScorer { threshold_sq: t2 }, scratch)
+            setup.consensus(MsacScorer { threshold_sq: t2 }, scratch)
         }
-        RobustMethod::Magsac => run.finish(MagsacScorer { threshold_sq: t2 }, scratch),
-        RobustMethod::Lmeds => run.finish_lmeds(scratch),
-    }
+        RobustMethod::Magsac => setup.consensus(MagsacScorer { threshold_sq: t2 }, scratch),
+        RobustMethod::Lmeds => setup.lmeds(scratch),
+    }?;
+    denormalise(polished, ts, td, opts.method)
 }
 
 /// The floor of the threshold LMedS derives from its median, in the normalised destination
@@ -311,239 +301,82 @@ fn solve(
 const LMEDS_MIN_THRESHOLD_NORMALISED: f64 = 2.4e-6;
 
 /// Everything the loop and the polish need, resolved once.
-struct Run<'a> {
+struct Setup<'a> {
     d: &'a SoaData,
-    order: Scramble,
     ranked: &'a [usize],
     cfg: &'a LoopConfig,
     opts: &'a RobustOptions<'a>,
-    ts: &'a Similarity,
-    td: &'a Similarity,
-    /// Bounding-box area of the destination points, pixels².
-    area: f64,
+    polish: PolishSetup<'a>,
 }
 
-impl Run<'_> {
-    /// The robust loop with `scorer`, then [`Run::polish`].
-    fn finish<S: Scorer>(&self, scorer: S, scratch: &mut LoScratch) -> Result<RobustReport> {
-        let Run {
-            d,
-            ranked,
-            cfg,
-            opts,
-            ..
-        } = *self;
-        let n = d.len();
-        let res = if opts.quality.is_some() {
-            let mut sampler = Ranked {
-                inner: ProsacSampler::new(n, opts.seed),
-                rows: ranked,
-            };
-            run(cfg.isa, d, scorer, &mut sampler, cfg, scratch)
-        } else {
-            run(
-                cfg.isa,
-                d,
-                scorer,
-                &mut UniformSampler::new(n, opts.seed),
-                cfg,
-                scratch,
-            )
-        };
-        self.polish(&res, scorer, opts.threshold, scratch)
+impl Setup<'_> {
+    /// The PROSAC sampler by rank, mapped to rows (when a quality is given).
+    fn prosac(&self) -> Ranked<'_, ProsacSampler> {
+        Ranked {
+            inner: ProsacSampler::new(self.d.len(), self.opts.seed),
+            rows: self.ranked,
+        }
     }
 
-    /// LMedS: the median search ([`crate::robust::LmedsScorer`]), then the polish of
-    /// [`Run::polish`] with the threshold derived from the median (an MSAC scorer at it).
-    fn finish_lmeds(&self, scratch: &mut LoScratch) -> Result<RobustReport> {
-        let Run {
-            d,
-            ranked,
-            cfg,
-            opts,
-            td,
-            ..
-        } = *self;
-        let n = d.len();
+    /// The robust loop with `scorer` and the options' sampler, then the polish.
+    fn consensus<S: Scorer>(&self, scorer: S, scratch: &mut LoScratch) -> Result<Polished> {
+        let Setup { d, cfg, opts, .. } = *self;
+        let res = if opts.quality.is_some() {
+            hypothesise_and_verify(cfg.isa, d, scorer, &mut self.prosac(), cfg, scratch)
+        } else {
+            let mut sampler = UniformSampler::new(d.len(), opts.seed);
+            hypothesise_and_verify(cfg.isa, d, scorer, &mut sampler, cfg, scratch)
+        };
+        polish(&res, scorer, &self.polish, scratch)
+    }
+
+    /// LMedS: the median search ([`crate::robust::LmedsScorer`]), then the polish with the
+    /// threshold derived from the median (an MSAC scorer at it).
+    fn lmeds(&self, scratch: &mut LoScratch) -> Result<Polished> {
+        let Setup { d, cfg, opts, .. } = *self;
         let floor = LMEDS_MIN_THRESHOLD_NORMALISED.powi(2);
         let (res, t2) = if opts.quality.is_some() {
-            let mut sampler = Ranked {
-                inner: ProsacSampler::new(n, opts.seed),
-                rows: ranked,
-            };
-            lmeds_search(d, &mut sampler, cfg, scratch, floor)
+            lmeds_search(d, &mut self.prosac(), cfg, scratch, floor)
         } else {
-            let mut sampler = UniformSampler::new(n, opts.seed);
+            let mut sampler = UniformSampler::new(d.len(), opts.seed);
             lmeds_search(d, &mut sampler, cfg, scratch, floor)
         };
-        let threshold_px = t2.sqrt() / td.scale;
-        self.polish(&res, MsacScorer { threshold_sq: t2 }, threshold_px, scratch)
-    }
-
-    /// From the loop's model to the report: DLT refits until the inlier set is stable, the
-    /// consensus and degeneracy checks, the LM, de-normalisation. `threshold_px` is the inlier
-    /// threshold in pixels (the scorer's, de-normalised).
-    fn polish<S: Scorer>(
-        &self,
-        res: &LoopResult,
-        scorer: S,
-        threshold_px: f64,
-        scratch: &mut LoScratch,
-    ) -> Result<RobustReport> {
-        let Run {
-            d,
-            order,
-            cfg,
-            opts,
-            ts,
-            td,
-            area,
-            ..
-        } = *self;
-        let n = d.len();
-        let Some(mut hn) = res.h else {
-            return Err(Error::degenerate(format!(
-                "no minimal sample passed the collinearity and orientation checks in {} draws: \
-             the points are (nearly) collinear or the correspondences fold the plane",
-                res.draws
-            )));
+        let setup = PolishSetup {
+            threshold_px: t2.sqrt() / self.polish.dst_scale,
+            ..self.polish
         };
-        let needed =
-            n.min(MIN_CONSENSUS.max(4 + chance_inliers(n, area, threshold_px, res.iterations)));
-        let isa = cfg.isa;
-
-        // Polish: weighted DLT refits until the inlier set stops changing. `scratch.inl` holds
-        // the inliers of `hn` (and `scratch.r2` its residuals) after every round.
-        let hn_loop = hn;
-        if !res.inliers_current {
-            scratch.eval_inliers(isa, &hn, d, scorer);
-        }
-        // the normal matrix of the final inlier set, when the last refit was fitted on it
-        let mut normal = res.settled;
-        // a model the LO settled is the refit of its own inliers already: no polish round
-        let rounds = if normal.is_some() {
-            0
-        } else {
-            POLISH_MAX_ROUNDS
-        };
-        for _ in 0..rounds {
-            let Some(r) = refit(isa, &scratch.inl, &hn) else {
-                break;
-            };
-            hn = r.h;
-            scratch.eval(isa, &hn, d);
-            // Unchanged rows mean the same compacted set (a hard scorer's weights are all 1):
-            // test with the row mask alone, compact only a changed set.
-            let t2 = scorer.threshold_sq();
-            let same = S::HARD
-                && scratch
-                    .inl
-                    .is_support_of(isa, &scratch.r2, t2, &mut scratch.mask);
-            if same {
-                normal = Some(r.normal);
-                break; // refitting the same set would give the same model
-            }
-            std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
-            scratch.inl.gather(isa, d, &scratch.r2, scorer);
-            if scratch.inl.same_rows(&scratch.inl_alt) {
-                normal = Some(r.normal);
-                break;
-            }
-        }
-        if scratch.inl.len < needed {
-            return Err(Error::NoConsensus {
-                iterations: res.iterations,
-                needed,
-            });
-        }
-        // The degeneracy verdict of the model whose inliers are in `scratch.inl`, with the
-        // eigenvalues of their DLT normal matrix.
-        let t_n = scorer.threshold_sq().sqrt();
-        let verdict = |scratch: &LoScratch, normal: Option<Matrix9>, h: &[f64; 9]| {
-            let m = normal.unwrap_or_else(|| normal_matrix(isa, &scratch.inl));
-            assess(isa, &scratch.inl, &spectrum(isa, &m, h), t_n, td.scale)
-        };
-        let mut degeneracy = verdict(scratch, normal, &hn);
-        if degeneracy.is_err() && hn != hn_loop {
-            // The polish slid onto a degenerate consensus (the loop's model was checked not to be
-            // one): fall back to the loop's model.
-            hn = hn_loop;
-            scratch.eval_inliers(isa, &hn, d, scorer);
-            degeneracy = verdict(scratch, None, &hn);
-        }
-        let degeneracy = degeneracy?;
-
-        if opts.refine {
-            // LM on the points within LM_WIDTH·t, Tukey-weighted (see LM_WIDTH), into `inl_alt`
-            let tukey = MagsacScorer {
-                threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
-            };
-            scratch.inl_alt.gather(isa, d, &scratch.r2, tukey);
-            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS) {
-                // keep the polished model unless it loses more than 1 % of the inliers (points
-                // at the threshold come and go)
-                let count = scratch.inl.len;
-                scratch.swap_alt();
-                scratch.eval(isa, &hl, d);
-                // from here on the inliers are read only as rows: no compaction
-                let t2 = scorer.threshold_sq();
-                if scratch.inl.mark_rows(isa, &scratch.r2, t2) >= count - count / 100 {
-                    hn = hl;
-                } else {
-                    scratch.swap_alt(); // back to the DLT model's residuals and inliers
-                }
-            }
-        }
-        let h = Homography::from_matrix(
-            td.inverse_matrix() * Matrix3::from_row_slice(&hn) * ts.matrix(),
-        )
-        .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
-        // Inlier mask (input order), score and RMS of the final model, whose residuals are in
-        // `scratch.r2`: the loop scores in the normalised frame, where a squared residual is
-        // `td.scale²` times the one in destination units — converted here, once.
-        let inliers = scratch.inl.input_mask(order);
-        let num_inliers = scratch.inl.len;
-        let (score_n, ss, _) = cost_of(&scratch.r2, scorer);
-        let score = if opts.method == RobustMethod::Ransac {
-            score_n // a count of outliers: no unit
-        } else {
-            score_n / (td.scale * td.scale)
-        };
-        let rms = (ss / (2 * num_inliers.max(1)) as f64).sqrt() / td.scale;
-        Ok(RobustReport {
-            h,
-            inliers,
-            num_inliers,
-            iterations: res.iterations,
-            sample_draws: res.draws,
-            score,
-            lo_runs: res.lo_runs,
-            rms,
-            stop_reason: res.stop,
-            degeneracy,
-        })
+        polish(&res, MsacScorer { threshold_sq: t2 }, &setup, scratch)
     }
 }
 
-/// How many inliers beyond the 4 of its sample a model can collect by chance: the smallest
-/// `k` with `P(Poisson(λ) ≥ k) ≤ 0.01 / iterations` (Bonferroni over the hypotheses tried),
-/// where `λ = (N − 4)·p` and `p = π t² / A` is the chance that a uniformly placed destination
-/// point (bounding box area `A`) lands within the threshold of a model's prediction. A model
-/// with no more support than this is no consensus (the non-randomness idea of PROSAC, Chum &
-/// Matas 2005). `area` is `A` in pixels², `n` the number of correspondences.
-fn chance_inliers(n: usize, area: f64, threshold: f64, iterations: usize) -> usize {
-    let area = area.max(f64::MIN_POSITIVE);
-    let p = (std::f64::consts::PI * threshold * threshold / area).min(1.0);
-    let lambda = n.saturating_sub(4) as f64 * p;
-    let alpha = 0.01 / iterations.max(1) as f64;
-    // P(X ≥ k) = 1 − Σ_{j<k} e^{−λ} λ^j / j!
-    let mut term = (-lambda).exp();
-    let mut cdf = term;
-    let mut k = 1usize;
-    while 1.0 - cdf > alpha && k < n {
-        term *= lambda / k as f64;
-        cdf += term;
-        k += 1;
-    }
-    k
+/// The report in pixels from the polish's normalised result: `H = Td⁻¹ · Hn · Ts`, and the
+/// score and RMS converted once — the loop scores in the normalised frame, where a squared
+/// residual is `td.scale²` times the one in destination units.
+fn denormalise(
+    p: Polished,
+    ts: &Similarity,
+    td: &Similarity,
+    method: RobustMethod,
+) -> Result<RobustReport> {
+    let h =
+        Homography::from_matrix(td.inverse_matrix() * Matrix3::from_row_slice(&p.h) * ts.matrix())
+            .map_err(|_| Error::degenerate("the consensus set gives a singular homography"))?;
+    let score = if method == RobustMethod::Ransac {
+        p.score // a count of outliers: no unit
+    } else {
+        p.score / (td.scale * td.scale)
+    };
+    let rms = (p.inlier_ss / (2 * p.num_inliers.max(1)) as f64).sqrt() / td.scale;
+    Ok(RobustReport {
+        h,
+        inliers: p.inliers,
+        num_inliers: p.num_inliers,
+        iterations: p.iterations,
+        sample_draws: p.draws,
+        score,
+        lo_runs: p.lo_runs,
+        rms,
+        stop_reason: p.stop,
+        degeneracy: p.degeneracy,
+    })
 }

@@ -72,14 +72,16 @@ pub use nalgebra;
 pub struct ReadmeDoctests;
 
 pub use error::{Error, Result};
-pub use estimate::{estimate_homography, MIN_CONSENSUS};
+pub use estimate::estimate_homography;
 pub use homography::{
     relative_determinant, Homography, Normalization, H33_RELATIVE_TOLERANCE,
     SINGULAR_RELATIVE_TOLERANCE,
 };
 pub use normalize::Similarity;
 pub use refine::{refine_homography, Loss, Matrix9, RefineOptions, Refinement, Residual};
-pub use robust::{Degeneracy, RobustMethod, RobustOptions, RobustReport, StopReason};
+pub use robust::{
+    Degeneracy, RobustMethod, RobustOptions, RobustReport, StopReason, MIN_CONSENSUS,
+};
 pub use solvers::{
     homography_4pt, homography_dlt, homography_dlt_with, homography_gauss_jordan, solve_4pt,
     DltBackend, SampleRejection, SeedSolution,

@@ -103,7 +103,7 @@ struct Best {
 isa_dispatch! {
     /// Run the hypothesise-and-verify loop — compiled twice like the kernels, so that on AVX2
     /// machines the sampling and the minimal solver use the VEX encoding too.
-    pub(crate) fn run<S: Scorer, Smp: Sampler>(d: &SoaData, scorer: S, sampler: &mut Smp, cfg: &LoopConfig, scratch: &mut LoScratch) -> LoopResult
+    pub(crate) fn hypothesise_and_verify<S: Scorer, Smp: Sampler>(d: &SoaData, scorer: S, sampler: &mut Smp, cfg: &LoopConfig, scratch: &mut LoScratch) -> LoopResult
         => run_impl;
 }
 
@@ -379,7 +379,7 @@ mod tests {
         };
         let mut settled = 0;
         for seed in 0..16 {
-            let res = run(
+            let res = hypothesise_and_verify(
                 isa,
                 &d,
                 scorer,

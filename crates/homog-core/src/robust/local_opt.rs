@@ -14,8 +14,6 @@ use super::scorer::Scorer;
 
 /// How many refits one LO run may chain while each improves the cost.
 pub const LO_MAX_STEPS: usize = 3;
-/// Rounds of the final polish (refit until the inlier set is unchanged, at most this many).
-pub const POLISH_MAX_ROUNDS: usize = 4;
 
 /// A weighted refit: the model and the normal matrix it was solved from.
 pub(crate) struct Refit {

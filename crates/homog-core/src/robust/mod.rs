@@ -21,6 +21,7 @@ mod degeneracy;
 mod driver;
 mod inliers;
 mod kernel;
+mod lm;
 mod lmeds;
 mod local_opt;
 mod options;
@@ -33,19 +34,18 @@ mod simd;
 mod sprt;
 mod termination;
 
-pub(crate) use degeneracy::assess;
 pub use degeneracy::{CONDITIONING_TOLERANCE, OFF_LINE_FACTOR, SPREAD_FACTOR};
-pub(crate) use driver::{run, LoopConfig, LoopResult};
-pub(crate) use kernel::cost_of;
+pub(crate) use driver::{hypothesise_and_verify, LoopConfig};
 pub use kernel::{msac_score, Isa, SoaData};
 pub(crate) use lmeds::search as lmeds_search;
 pub use lmeds::{LmedsScorer, LMEDS_INLIER_RATIO, LMEDS_INLIER_SIGMAS, LMEDS_SIGMA_FACTOR};
-pub(crate) use local_opt::{normal_matrix, refit, spectrum, LoScratch, Matrix9, POLISH_MAX_ROUNDS};
+pub(crate) use local_opt::LoScratch;
 pub use options::{
     RobustMethod, RobustOptions, DEFAULT_CONFIDENCE, DEFAULT_DRAWS_PER_ITERATION,
     DEFAULT_MAX_ITERATIONS, DEFAULT_THRESHOLD,
 };
-pub(crate) use polish::lm_forward;
+pub use polish::MIN_CONSENSUS;
+pub(crate) use polish::{polish, PolishSetup, Polished};
 pub(crate) use prepare::{load, Scramble};
 pub use report::{Degeneracy, RobustReport, StopReason};
 pub use sampler::{ProsacSampler, Rng, Sampler, UniformSampler, PROSAC_T_N};

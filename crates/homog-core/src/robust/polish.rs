@@ -1,357 +1,228 @@
-//! The final Levenberg–Marquardt polish of the robust estimate: weighted least squares on the
-//! forward transfer error over compacted points (their weights from the gather: Tukey's
-//! biweight in the robust polish), in the data's normalised frame (a uniform scale of the
-//! pixel error, so the minimiser is the pixel one), with `h33 = 1`. Every sum below carries
-//! the point's weight.
-//!
-//! The 8×8 normal equations `JᵀJ δ = −Jᵀr` are accumulated from 28 per-point sums instead of
-//! the Jacobian: with `p = (x, y, 1)`, `b = (x, y)`, `w = h₇x + h₈y + 1`, predictions
-//! `(û, v̂)` and residuals `(r_u, r_v)`, the rows are `J_u = (p, 0, −û·b)/w` and
-//! `J_v = (0, p, −v̂·b)/w`, so `JᵀJ` needs `Σ ppᵀ/w²`, `Σ û·p bᵀ/w²`, `Σ v̂·p bᵀ/w²` and
-//! `Σ (û² + v̂²)·bbᵀ/w²`, and `Jᵀr` three more sums.
+//! The polish: from the loop's model to the final one, in the data's normalised frame, in the
+//! order it runs —
+//! 1. **DLT rounds**: weighted DLT refits on the model's inliers until the inlier set stops
+//!    changing (at most [`POLISH_MAX_ROUNDS`]);
+//! 2. **consensus**: enough inliers beyond what chance alone gives ([`MIN_CONSENSUS`],
+//!    `chance_inliers`), else [`Error::NoConsensus`];
+//! 3. **degeneracy verdict** (`degeneracy.rs`) of the refitted consensus, falling back to the
+//!    loop's model (checked not to be degenerate) when the rounds slid onto a degenerate set;
+//! 4. **LM** (`lm.rs`) on the points within [`LM_WIDTH`] thresholds, Tukey-weighted, kept
+//!    unless it loses more than 1 % of the inliers;
+//! 5. **the final mask** and the numbers of the report, still normalised: `estimate.rs`
+//!    de-normalises them.
 
-use super::inliers::{Inliers, PAD};
-use super::kernel::{fma, Isa};
-use super::local_opt::spd_inverse3;
+use super::degeneracy::assess;
+use super::driver::LoopResult;
+use super::inliers::Inliers;
+use super::kernel::{cost_of, Isa, SoaData};
+use super::lm::lm_forward;
+use super::local_opt::{normal_matrix, refit, spectrum, LoScratch, Matrix9};
+use super::prepare::Scramble;
+use super::report::{Degeneracy, StopReason};
+use super::scorer::{MagsacScorer, Scorer};
+use crate::error::{Error, Result};
 
-/// Number of per-point sums.
-const SUMS: usize = 28;
+/// Minimum consensus: a model needs `min(N, max(MIN_CONSENSUS, 4 + k))` inliers, where `k` is
+/// the support chance alone would give it (see `chance_inliers`).
+pub const MIN_CONSENSUS: usize = 5;
 
-/// The 28 sums of one point (see the module docs), in the order: `s·(xx, xy, x, yy, y, 1)`,
-/// `s·û·(xx, xy, yy, x, y)`, `s·v̂·(…)`, `s·(û² + v̂²)·(xx, xy, yy)`, `r_u·p/w`, `r_v·p/w`,
-/// `(û r_u + v̂ r_v)·b/w`, `r_u² + r_v²`, where `s = 1/w²`.
-#[inline(always)]
-fn point_sums<const FMA: bool>(p: &[f64; 8], x: f64, y: f64, u: f64, v: f64) -> [f64; SUMS] {
-    let w = fma::<FMA>(p[6], x, fma::<FMA>(p[7], y, 1.0));
-    let iw = 1.0 / w;
-    let pu = fma::<FMA>(p[0], x, fma::<FMA>(p[1], y, p[2])) * iw;
-    let pv = fma::<FMA>(p[3], x, fma::<FMA>(p[4], y, p[5])) * iw;
-    let (ru, rv) = (pu - u, pv - v);
-    let s = iw * iw;
-    let (xx, xy, yy) = (x * x, x * y, y * y);
-    let (su, sv) = (s * pu, s * pv);
-    let sr = s * fma::<FMA>(pu, pu, pv * pv);
-    let (gu, gv) = (ru * iw, rv * iw);
-    let gb = fma::<FMA>(pu, ru, pv * rv) * iw;
-    [
-        s * xx,
-        s * xy,
-        s * x,
-        s * yy,
-        s * y,
-        s,
-        su * xx,
-        su * xy,
-        su * yy,
-        su * x,
-        su * y,
-        sv * xx,
-        sv * xy,
-        sv * yy,
-        sv * x,
-        sv * y,
-        sr * xx,
-        sr * xy,
-        sr * yy,
-        gu * x,
-        gu * y,
-        gu,
-        gv * x,
-        gv * y,
-        gv,
-        gb * x,
-        gb * y,
-        fma::<FMA>(ru, ru, rv * rv),
-    ]
+/// Rounds of the DLT polish (refit until the inlier set is unchanged, at most this many).
+pub const POLISH_MAX_ROUNDS: usize = 4;
+
+/// The final LM fits the points within `LM_WIDTH × threshold` of the DLT model, weighted by
+/// Tukey's biweight `(1 − r²/c²)²` with `c = LM_WIDTH · t` (0.56 at the threshold, 1 at 0),
+/// instead of the hard inliers: cutting the residual distribution at the threshold biases the
+/// fit toward the model that made the cut (on the synthetic benchmark, LS on the hard inliers
+/// was 4–5 % above the least-squares fit to the true inliers at N = 1000–5000; this is within
+/// 2.5 %), and on homogr it halves the seeds with a pair above 5 px. Hard inliers within a
+/// wider band fix the synthetic ratio but hurt homogr; among Tukey widths of 2, 2.5 and 3
+/// thresholds, 2 has the fewest bad seeds on homogr and 3 the best synthetic ratio.
+pub(crate) const LM_WIDTH: f64 = 2.0;
+
+/// LM iterations of the final polish: it starts from the converged DLT refit, and a second
+/// step changes no homogr pair by more than 0.01 px nor the synthetic e_gt, while costing a
+/// pass over the inliers.
+const POLISH_LM_ITERATIONS: usize = 1;
+
+/// What the polish needs of the problem besides the loop's result.
+pub(crate) struct PolishSetup<'a> {
+    /// The loop's data (normalised rows).
+    pub d: &'a SoaData,
+    /// The rows' order (for the mask in input order).
+    pub order: Scramble,
+    pub isa: Isa,
+    /// The inlier threshold in pixels (the scorer's, de-normalised).
+    pub threshold_px: f64,
+    /// The destination's scale: one pixel is `1 / dst_scale` in the normalised frame.
+    pub dst_scale: f64,
+    /// Bounding-box area of the destination points, pixels².
+    pub area: f64,
+    /// Whether to run the LM (`RobustOptions::refine`).
+    pub refine: bool,
 }
 
-/// Sum of the 28 sums over the inliers (only their cost, the last, with `cost_only`).
-#[inline(always)]
-fn sums_impl<const FMA: bool>(inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
-    let m = inl.len;
-    let (x, y, u, v, w) = (
-        &inl.x[..m],
-        &inl.y[..m],
-        &inl.u[..m],
-        &inl.v[..m],
-        &inl.w[..m],
+/// The polished model and its numbers, in the data's normalised frame.
+pub(crate) struct Polished {
+    /// The model (any scale).
+    pub h: [f64; 9],
+    /// Inlier mask, input order.
+    pub inliers: Vec<bool>,
+    pub num_inliers: usize,
+    /// The scorer's cost over all points (normalised units²; a count for RANSAC).
+    pub score: f64,
+    /// Σ r² over the inliers (normalised units²).
+    pub inlier_ss: f64,
+    pub degeneracy: Degeneracy,
+    /// The loop's statistics ([`LoopResult`]'s).
+    pub iterations: usize,
+    pub draws: usize,
+    pub lo_runs: usize,
+    pub stop: StopReason,
+}
+
+/// The polish of the loop's model (module docs). On return `scratch.r2` holds the residuals
+/// of the final model and `scratch.inl` its inlier rows.
+pub(crate) fn polish<S: Scorer>(
+    res: &LoopResult,
+    scorer: S,
+    setup: &PolishSetup<'_>,
+    scratch: &mut LoScratch,
+) -> Result<Polished> {
+    let PolishSetup { d, order, isa, .. } = *setup;
+    let n = d.len();
+    let Some(mut hn) = res.h else {
+        return Err(Error::degenerate(format!(
+            "no minimal sample passed the collinearity and orientation checks in {} draws: \
+             the points are (nearly) collinear or the correspondences fold the plane",
+            res.draws
+        )));
+    };
+    let needed = n.min(
+        MIN_CONSENSUS.max(4 + chance_inliers(n, setup.area, setup.threshold_px, res.iterations)),
     );
-    let mut out = [0.0f64; SUMS];
-    if cost_only {
-        let mut acc = [0.0f64; PAD];
-        for c in 0..m / PAD {
-            for l in 0..PAD {
-                let j = c * PAD + l;
-                let den = fma::<FMA>(p[6], x[j], fma::<FMA>(p[7], y[j], 1.0));
-                let iw = 1.0 / den;
-                let ru = fma::<FMA>(p[0], x[j], fma::<FMA>(p[1], y[j], p[2])) * iw - u[j];
-                let rv = fma::<FMA>(p[3], x[j], fma::<FMA>(p[4], y[j], p[5])) * iw - v[j];
-                acc[l] = fma::<FMA>(w[j], fma::<FMA>(ru, ru, rv * rv), acc[l]);
-            }
-        }
-        out[SUMS - 1] = acc.iter().sum();
-        for j in (m / PAD) * PAD..m {
-            out[SUMS - 1] += w[j] * point_sums::<FMA>(p, x[j], y[j], u[j], v[j])[SUMS - 1];
-        }
-        return out;
-    }
-    let mut acc = [[0.0f64; PAD]; SUMS];
-    for c in 0..m / PAD {
-        for l in 0..PAD {
-            let j = c * PAD + l;
-            let t = point_sums::<FMA>(p, x[j], y[j], u[j], v[j]);
-            for e in 0..SUMS {
-                acc[e][l] = fma::<FMA>(w[j], t[e], acc[e][l]);
-            }
-        }
-    }
-    for e in 0..SUMS {
-        out[e] = acc[e].iter().sum();
-    }
-    for j in (m / PAD) * PAD..m {
-        let t = point_sums::<FMA>(p, x[j], y[j], u[j], v[j]);
-        for e in 0..SUMS {
-            out[e] += w[j] * t[e];
-        }
-    }
-    out
-}
 
-/// See `sums_impl`.
-fn sums(isa: Isa, inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
-    match isa {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
-        #[allow(unsafe_code)]
-        Isa::Avx2Fma => unsafe { super::simd::lm_sums(inl, p, cost_only) },
-        _ => sums_impl::<false>(inl, p, cost_only),
+    // 1. DLT rounds: weighted refits until the inlier set stops changing. `scratch.inl`
+    // holds the inliers of `hn` (and `scratch.r2` its residuals) after every round.
+    let hn_loop = hn;
+    if !res.inliers_current {
+        scratch.eval_inliers(isa, &hn, d, scorer);
     }
-}
-
-/// The LM step `δ = −(A + λ·diag A)⁻¹ g` for the normal equations of the sums, `A = JᵀJ`,
-/// `g = Jᵀr`, by blocks: `A = [[S, 0, −Su], [0, S, −Sv], [−Suᵀ, −Svᵀ, Sbb]]` (3, 3 and 2
-/// parameters; damping keeps the two `S` blocks equal), so with `P = S⁻¹`, `Qk = −P·Sk` and
-/// the 2×2 Schur complement `C = Sbb − Suᵀ P Su − Svᵀ P Sv`: `δ3 = C⁻¹ (b3 − Q1ᵀ b1 − Q2ᵀ
-/// b2)`, `δk = P bk − Qk δ3` for `b = −g` — one 3×3 and one 2×2 inverse instead of an 8×8
-/// Cholesky factorisation. `None` unless the damped matrix is positive definite.
-fn lm_step(t: &[f64; SUMS], lambda: f64) -> Option<[f64; 8]> {
-    let d = 1.0 + lambda;
-    let s = [
-        [t[0] * d, t[1], t[2]],
-        [t[1], t[3] * d, t[4]],
-        [t[2], t[4], t[5] * d],
-    ];
-    let p = spd_inverse3(&s, 0.0)?;
-    // p bᵀ for p = (x, y, 1), b = (x, y): rows (xx, xy), (xy, yy), (x, y)
-    let pb = |o: usize| [[t[o], t[o + 1]], [t[o + 1], t[o + 2]], [t[o + 3], t[o + 4]]];
-    let (su, sv) = (pb(6), pb(11));
-    // Qk = −P·Sk (3×2)
-    let q = |sk: &[[f64; 2]; 3]| -> [[f64; 2]; 3] {
-        std::array::from_fn(|r| {
-            std::array::from_fn(|c| -(0..3).map(|k| p[r][k] * sk[k][c]).sum::<f64>())
-        })
+    // the normal matrix of the final inlier set, when the last refit was fitted on it
+    let mut normal = res.settled;
+    // a model the LO settled is the refit of its own inliers already: no polish round
+    let rounds = if normal.is_some() {
+        0
+    } else {
+        POLISH_MAX_ROUNDS
     };
-    let (q1, q2) = (q(&su), q(&sv));
-    // C = Sbb + Suᵀ·Q1 + Svᵀ·Q2 (Qk carry the minus sign)
-    let sbb = [[t[16] * d, t[17]], [t[17], t[18] * d]];
-    let c: [[f64; 2]; 2] = std::array::from_fn(|i| {
-        std::array::from_fn(|j| {
-            sbb[i][j]
-                + (0..3)
-                    .map(|k| su[k][i] * q1[k][j] + sv[k][i] * q2[k][j])
-                    .sum::<f64>()
-        })
-    });
-    let det = c[0][0] * c[1][1] - c[0][1] * c[1][0];
-    if !(c[0][0] > 0.0 && det > 0.0) {
-        return None;
+    for _ in 0..rounds {
+        let Some(r) = refit(isa, &scratch.inl, &hn) else {
+            break;
+        };
+        hn = r.h;
+        scratch.eval(isa, &hn, d);
+        // Unchanged rows mean the same compacted set (a hard scorer's weights are all 1):
+        // test with the row mask alone, compact only a changed set.
+        let t2 = scorer.threshold_sq();
+        let same = S::HARD
+            && scratch
+                .inl
+                .is_support_of(isa, &scratch.r2, t2, &mut scratch.mask);
+        if same {
+            normal = Some(r.normal);
+            break; // refitting the same set would give the same model
+        }
+        std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
+        scratch.inl.gather(isa, d, &scratch.r2, scorer);
+        if scratch.inl.same_rows(&scratch.inl_alt) {
+            normal = Some(r.normal);
+            break;
+        }
     }
-    let b1 = [-t[19], -t[20], -t[21]];
-    let b2 = [-t[22], -t[23], -t[24]];
-    let b3 = [t[25], t[26]];
-    let r3: [f64; 2] = std::array::from_fn(|i| {
-        b3[i]
-            - (0..3)
-                .map(|k| q1[k][i] * b1[k] + q2[k][i] * b2[k])
-                .sum::<f64>()
-    });
-    let x3 = [
-        (c[1][1] * r3[0] - c[0][1] * r3[1]) / det,
-        (c[0][0] * r3[1] - c[1][0] * r3[0]) / det,
-    ];
-    let xk = |bk: &[f64; 3], qk: &[[f64; 2]; 3]| -> [f64; 3] {
-        std::array::from_fn(|r| {
-            (0..3).map(|k| p[r][k] * bk[k]).sum::<f64>() - (qk[r][0] * x3[0] + qk[r][1] * x3[1])
-        })
+
+    // 2. consensus
+    if scratch.inl.len < needed {
+        return Err(Error::NoConsensus {
+            iterations: res.iterations,
+            needed,
+        });
+    }
+
+    // 3. the degeneracy verdict, with the fallback to the loop's model
+    let t_n = scorer.threshold_sq().sqrt();
+    let verdict = |inl: &Inliers, normal: Option<Matrix9>, h: &[f64; 9]| {
+        let m = normal.unwrap_or_else(|| normal_matrix(isa, inl));
+        assess(isa, inl, &spectrum(isa, &m, h), t_n, setup.dst_scale)
     };
-    let (x1, x2) = (xk(&b1, &q1), xk(&b2, &q2));
-    let delta = [x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], x3[0], x3[1]];
-    delta.iter().all(|v| v.is_finite()).then_some(delta)
-}
+    let mut degeneracy = verdict(&scratch.inl, normal, &hn);
+    if degeneracy.is_err() && hn != hn_loop {
+        // The polish slid onto a degenerate consensus (the loop's model was checked not to be
+        // one): fall back to the loop's model.
+        hn = hn_loop;
+        scratch.eval_inliers(isa, &hn, d, scorer);
+        degeneracy = verdict(&scratch.inl, None, &hn);
+    }
+    let degeneracy = degeneracy?;
 
-/// `JᵀJ` (8×8) and `Jᵀr` from the sums, as dense matrices (the tests' reference).
-#[cfg(test)]
-fn normal_equations(t: &[f64; SUMS]) -> (nalgebra::SMatrix<f64, 8, 8>, nalgebra::SVector<f64, 8>) {
-    let s_pp = [[t[0], t[1], t[2]], [t[1], t[3], t[4]], [t[2], t[4], t[5]]];
-    // p bᵀ for p = (x, y, 1), b = (x, y): rows (xx, xy), (xy, yy), (x, y)
-    let pb = |o: usize| [[t[o], t[o + 1]], [t[o + 1], t[o + 2]], [t[o + 3], t[o + 4]]];
-    let (s_u, s_v) = (pb(6), pb(11));
-    let s_bb = [[t[16], t[17]], [t[17], t[18]]];
-    let mut a = nalgebra::SMatrix::<f64, 8, 8>::zeros();
-    for r in 0..3 {
-        for c in 0..3 {
-            a[(r, c)] = s_pp[r][c];
-            a[(3 + r, 3 + c)] = s_pp[r][c];
-        }
-        for c in 0..2 {
-            a[(r, 6 + c)] = -s_u[r][c];
-            a[(6 + c, r)] = -s_u[r][c];
-            a[(3 + r, 6 + c)] = -s_v[r][c];
-            a[(6 + c, 3 + r)] = -s_v[r][c];
-        }
-    }
-    for r in 0..2 {
-        for c in 0..2 {
-            a[(6 + r, 6 + c)] = s_bb[r][c];
-        }
-    }
-    let g = nalgebra::SVector::<f64, 8>::from_column_slice(&[
-        t[19], t[20], t[21], t[22], t[23], t[24], -t[25], -t[26],
-    ]);
-    (a, g)
-}
-
-/// Polish `h` (normalised frame, any scale) by `iterations` LM steps on the points' weighted
-/// forward error. Returns `h` with `h33 = 1`, or `None` when `h33` is (near) zero, the inliers are
-/// fewer than 5 or no step lowered the cost. Every step, the last included, is accepted only
-/// if it lowers the weighted cost (a step that raises it is retried with more damping, or
-/// dropped).
-pub(crate) fn lm_forward(
-    isa: Isa,
-    inl: &Inliers,
-    h: &[f64; 9],
-    iterations: usize,
-) -> Option<[f64; 9]> {
-    let scale = h.iter().map(|v| v.abs()).fold(0.0, f64::max);
-    if inl.len < 5 || !(h[8].abs() > 1e-8 * scale) {
-        return None;
-    }
-    let mut p: [f64; 8] = std::array::from_fn(|i| h[i] / h[8]);
-    let mut t = sums(isa, inl, &p, false);
-    let mut cost = t[SUMS - 1];
-    let mut lambda = 1e-4;
-    let mut improved = false;
-    for it in 0..iterations {
-        let last = it + 1 == iterations;
-        let Some(delta) = lm_step(&t, lambda) else {
-            lambda *= 10.0;
-            continue;
+    // 4. LM
+    if setup.refine {
+        // LM on the points within LM_WIDTH·t, Tukey-weighted (see LM_WIDTH), into `inl_alt`
+        let tukey = MagsacScorer {
+            threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
         };
-        let cand: [f64; 8] = std::array::from_fn(|i| p[i] + delta[i]);
-        if cand.iter().any(|v| !v.is_finite()) {
-            lambda *= 10.0;
-            continue;
-        }
-        let tc = sums(isa, inl, &cand, last);
-        let cost_c = tc[SUMS - 1];
-        if cost_c < cost {
-            p = cand;
-            cost = cost_c;
-            improved = true;
-            lambda = (lambda * 0.1).max(1e-12);
-            if !last {
-                t = tc;
+        scratch.inl_alt.gather(isa, d, &scratch.r2, tukey);
+        if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS) {
+            // keep the polished model unless it loses more than 1 % of the inliers (points
+            // at the threshold come and go)
+            let count = scratch.inl.len;
+            scratch.swap_alt();
+            scratch.eval(isa, &hl, d);
+            // from here on the inliers are read only as rows: no compaction
+            let t2 = scorer.threshold_sq();
+            if scratch.inl.mark_rows(isa, &scratch.r2, t2) >= count - count / 100 {
+                hn = hl;
+            } else {
+                scratch.swap_alt(); // back to the DLT model's residuals and inliers
             }
-        } else {
-            lambda *= 10.0;
         }
     }
-    improved.then(|| std::array::from_fn(|i| if i == 8 { 1.0 } else { p[i] }))
+
+    // 5. the final mask (input order), score and inlier sum of squares of the final model,
+    // whose residuals are in `scratch.r2`
+    let (score, inlier_ss, _) = cost_of(&scratch.r2, scorer);
+    Ok(Polished {
+        h: hn,
+        inliers: scratch.inl.input_mask(order),
+        num_inliers: scratch.inl.len,
+        score,
+        inlier_ss,
+        degeneracy,
+        iterations: res.iterations,
+        draws: res.draws,
+        lo_runs: res.lo_runs,
+        stop: res.stop,
+    })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::super::kernel::SoaData;
-    use super::super::scorer::MsacScorer;
-    use super::*;
-
-    #[test]
-    fn lm_recovers_a_perturbed_model_and_the_gradient_matches_finite_differences() {
-        let truth = [1.1, 0.05, 0.02, -0.03, 0.95, -0.01, 0.04, -0.02, 1.0];
-        let n = 37;
-        let x: Vec<f64> = (0..n).map(|i| (f64::from(i) * 0.37).sin()).collect();
-        let y: Vec<f64> = (0..n).map(|i| (f64::from(i) * 0.71).cos()).collect();
-        let map = |h: &[f64; 9], x: f64, y: f64| {
-            let w = h[6] * x + h[7] * y + h[8];
-            (
-                (h[0] * x + h[1] * y + h[2]) / w,
-                (h[3] * x + h[4] * y + h[5]) / w,
-            )
-        };
-        let (u, v): (Vec<f64>, Vec<f64>) = (0..n as usize).map(|i| map(&truth, x[i], y[i])).unzip();
-        let d = SoaData { x, y, u, v };
-        let mut inl = Inliers::default();
-        inl.gather(
-            Isa::detect(),
-            &d,
-            &vec![0.0; n as usize],
-            MsacScorer { threshold_sq: 1.0 },
-        );
-        let start = [1.12, 0.04, 0.025, -0.02, 0.94, -0.012, 0.045, -0.018, 1.0];
-        // unit weights (hard inliers), then uneven ones (the Tukey-weighted polish): every sum
-        // carries the weight, so the gradient still matches the cost's differences
-        let mut weighted = inl.clone();
-        for (i, w) in weighted.w[..n as usize].iter_mut().enumerate() {
-            *w = 0.2 + 0.8 * ((i * 7 % 11) as f64 / 10.0);
-        }
-        let p0: [f64; 8] = std::array::from_fn(|i| start[i]);
-        let (a, b) = (
-            sums(Isa::Baseline, &weighted, &p0, false),
-            sums(Isa::detect(), &weighted, &p0, false),
-        );
-        for (x, y) in a.iter().zip(&b) {
-            assert!((x - y).abs() <= 1e-12 * (1.0 + x.abs()), "{a:?} vs {b:?}");
-        }
-        let unit = sums(Isa::Baseline, &inl, &p0, false);
-        assert!((unit[SUMS - 1] - a[SUMS - 1]).abs() > 1e-3 * unit[SUMS - 1]);
-        for (isa, inl) in [Isa::Baseline, Isa::detect()]
-            .into_iter()
-            .flat_map(|isa| [(isa, &inl), (isa, &weighted)])
-        {
-            // gradient = Jᵀr: compare with central differences of cost/2
-            let p: [f64; 8] = std::array::from_fn(|i| start[i]);
-            let (_, g) = normal_equations(&sums(isa, inl, &p, false));
-            for k in 0..8 {
-                let e = 1e-6;
-                let (mut a, mut b) = (p, p);
-                a[k] += e;
-                b[k] -= e;
-                let fd = (sums(isa, inl, &a, true)[SUMS - 1] - sums(isa, inl, &b, true)[SUMS - 1])
-                    / (4.0 * e);
-                assert!(
-                    (fd - g[k]).abs() < 1e-6 * (1.0 + g[k].abs()),
-                    "{k}: {fd} vs {}",
-                    g[k]
-                );
-            }
-            // the block step equals the dense damped solve
-            let t = sums(isa, inl, &p, false);
-            for lambda in [1e-4, 0.1, 10.0] {
-                let (mut a, g) = normal_equations(&t);
-                for k in 0..8 {
-                    a[(k, k)] *= 1.0 + lambda;
-                }
-                let dense = a.cholesky().unwrap().solve(&(-g));
-                let block = lm_step(&t, lambda).unwrap();
-                let scale = dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                for (x, y) in dense.iter().zip(&block) {
-                    assert!((x - y).abs() <= 1e-9 * scale, "{dense:?} vs {block:?}");
-                }
-            }
-            let h = lm_forward(isa, inl, &start, 6).unwrap();
-            for (a, b) in h.iter().zip(&truth) {
-                assert!((a - b).abs() < 1e-7, "{h:?}");
-            }
-        }
+/// How many inliers beyond the 4 of its sample a model can collect by chance: the smallest
+/// `k` with `P(Poisson(λ) ≥ k) ≤ 0.01 / iterations` (Bonferroni over the hypotheses tried),
+/// where `λ = (N − 4)·p` and `p = π t² / A` is the chance that a uniformly placed destination
+/// point (bounding box area `A`) lands within the threshold of a model's prediction. A model
+/// with no more support than this is no consensus (the non-randomness idea of PROSAC, Chum &
+/// Matas 2005). `area` is `A` in pixels², `n` the number of correspondences.
+fn chance_inliers(n: usize, area: f64, threshold: f64, iterations: usize) -> usize {
+    let area = area.max(f64::MIN_POSITIVE);
+    let p = (std::f64::consts::PI * threshold * threshold / area).min(1.0);
+    let lambda = n.saturating_sub(4) as f64 * p;
+    let alpha = 0.01 / iterations.max(1) as f64;
+    // P(X ≥ k) = 1 − Σ_{j<k} e^{−λ} λ^j / j!
+    let mut term = (-lambda).exp();
+    let mut cdf = term;
+    let mut k = 1usize;
+    while 1.0 - cdf > alpha && k < n {
+        term *= lambda / k as f64;
+        cdf += term;
+        k += 1;
     }
+    k
 }

@@ -124,7 +124,7 @@ pub(super) fn line_sums(s: &Inliers, line: Option<([f64; 2], [f64; 2], f64)>) ->
     (std::array::from_fn(|e| hsum(a[e])), hsum(far) as usize)
 }
 
-/// The LM polish's 28 sums (`polish::sums_impl`) over the inliers, or only their cost.
+/// The LM polish's 28 sums (`lm::sums_impl`) over the inliers, or only their cost.
 #[target_feature(enable = "avx2,fma")]
 pub(super) fn lm_sums(s: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; 28] {
     let n = s.len.div_ceil(PAD) * PAD;
