@@ -45,8 +45,8 @@ fn scoring(c: &mut Criterion) {
         let d = SoaData::from_points(&p.src, &p.dst);
         let h = p.h.to_row_major();
         let mut isas = vec![("sse2_baseline", Isa::Baseline)];
-        if Isa::detect() == Isa::Avx2Fma {
-            isas.push(("avx2_runtime", Isa::Avx2Fma));
+        if let isa @ Isa::Avx2Fma(_) = Isa::detect() {
+            isas.push(("avx2_runtime", isa));
         }
         for (name, isa) in isas {
             g.bench_with_input(BenchmarkId::new(name, n), &d, |b, d| {

@@ -10,9 +10,9 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    hypothesise_and_verify, lmeds_search, load, polish, Isa, LoScratch, LoopConfig, MagsacScorer,
-    MsacScorer, PolishSetup, Polished, ProsacSampler, RansacScorer, RobustMethod, RobustOptions,
-    RobustReport, Sampler, Scorer, Scramble, SoaData, UniformSampler,
+    hypothesise_and_verify, lmeds_search, load, polish, Isa, LoopConfig, MagsacScorer, MsacScorer,
+    PolishSetup, Polished, ProsacSampler, RansacScorer, RobustMethod, RobustOptions, RobustReport,
+    Sampler, Scorer, Scramble, Scratch, SoaData, UniformSampler, Workspace,
 };
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 
@@ -192,15 +192,6 @@ fn prepare(
     Ok((check(s, "source")?, check(t, "destination")?, loaded.extent))
 }
 
-/// Per-thread buffers of [`estimate_homography`].
-#[derive(Default)]
-struct Workspace {
-    d: SoaData,
-    row_of: Vec<usize>,
-    ranked: Vec<usize>,
-    scratch: LoScratch,
-}
-
 /// A sampler over ranks, mapped to rows.
 struct Ranked<'a, S> {
     inner: S,
@@ -319,7 +310,7 @@ impl Setup<'_> {
     }
 
     /// The robust loop with `scorer` and the options' sampler, then the polish.
-    fn consensus<S: Scorer>(&self, scorer: S, scratch: &mut LoScratch) -> Result<Polished> {
+    fn consensus<S: Scorer>(&self, scorer: S, scratch: &mut Scratch) -> Result<Polished> {
         let Setup { d, cfg, opts, .. } = *self;
         let res = if opts.quality.is_some() {
             hypothesise_and_verify(cfg.isa, d, scorer, &mut self.prosac(), cfg, scratch)
@@ -332,7 +323,7 @@ impl Setup<'_> {
 
     /// LMedS: the median search ([`crate::robust::LmedsScorer`]), then the polish with the
     /// threshold derived from the median (an MSAC scorer at it).
-    fn lmeds(&self, scratch: &mut LoScratch) -> Result<Polished> {
+    fn lmeds(&self, scratch: &mut Scratch) -> Result<Polished> {
         let Setup { d, cfg, opts, .. } = *self;
         let floor = LMEDS_MIN_THRESHOLD_NORMALISED.powi(2);
         let (res, t2) = if opts.quality.is_some() {

@@ -30,8 +30,7 @@ use crate::homography::{Homography, Normalization};
 use crate::normalize::Similarity;
 use crate::types::{validate_correspondences, Point2};
 
-/// 9×9 matrix over row-major `vec(H)`.
-pub type Matrix9 = SMatrix<f64, 9, 9>;
+pub use crate::types::Matrix9;
 
 /// Which geometric error the refinement minimises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -5,6 +5,10 @@ use crate::error::{Error, Result};
 /// A 2D point in `f64` (pixels in an image, metres on a pitch).
 pub type Point2 = nalgebra::Point2<f64>;
 
+/// A 9×9 matrix over the nine entries of H, row-major: a covariance of H, or the normal
+/// matrix `AᵀA` of a DLT design matrix.
+pub type Matrix9 = nalgebra::SMatrix<f64, 9, 9>;
+
 /// Check a correspondence set: equal lengths, at least `needed` pairs, all coordinates finite.
 ///
 /// ```

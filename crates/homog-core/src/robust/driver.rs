@@ -4,15 +4,18 @@
 
 use super::degeneracy::{has_off_line_pair, OFF_LINE_FACTOR};
 use super::inliers::Inliers;
-use super::kernel::{isa_dispatch, score_into, score_out, Isa, Outcome, Residuals, SoaData};
-use super::local_opt::{refit, LoScratch, Matrix9, LO_MAX_STEPS};
+use super::isa::{isa_dispatch, Isa};
+use super::kernel::{score_into, score_out, Outcome, Residuals, SoaData};
+use super::local_opt::{refit, LO_MAX_STEPS};
 use super::report::StopReason;
 use super::sampler::{draw4, Rng, Sampler};
 use super::scorer::Scorer;
 use super::sprt::Sprt;
-use super::termination::required_iterations;
+use super::termination::required_draws;
+use super::workspace::Scratch;
 use crate::solvers::minimal::check_sample;
 use crate::solvers::solve_4pt;
+use crate::types::Matrix9;
 
 /// Loop settings resolved from the options.
 #[derive(Debug, Clone, Copy)]
@@ -35,7 +38,7 @@ pub(crate) struct LoopResult {
     pub draws: usize,
     pub lo_runs: usize,
     pub stop: StopReason,
-    /// Whether the scratch's inlier set (`LoScratch::inl`) is the best model's.
+    /// Whether the scratch's inlier set (`Scratch::inl`) is the best model's.
     pub inliers_current: bool,
     /// When the best model is a refit of exactly its own inlier set (the LO settled: see
     /// [`local_optimization`]) and `inliers_current`: that refit's normal matrix. The polish
@@ -103,7 +106,7 @@ struct Best {
 isa_dispatch! {
     /// Run the hypothesise-and-verify loop — compiled twice like the kernels, so that on AVX2
     /// machines the sampling and the minimal solver use the VEX encoding too.
-    pub(crate) fn hypothesise_and_verify<S: Scorer, Smp: Sampler>(d: &SoaData, scorer: S, sampler: &mut Smp, cfg: &LoopConfig, scratch: &mut LoScratch) -> LoopResult
+    pub(crate) fn hypothesise_and_verify<S: Scorer, Smp: Sampler>(d: &SoaData, scorer: S, sampler: &mut Smp, cfg: &LoopConfig, scratch: &mut Scratch) -> LoopResult
         => run_impl;
 }
 
@@ -115,7 +118,7 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
     scorer: S,
     sampler: &mut Smp,
     cfg: &LoopConfig,
-    scratch: &mut LoScratch,
+    scratch: &mut Scratch,
 ) -> LoopResult {
     let n = d.len();
     let isa = cfg.isa;
@@ -205,18 +208,18 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
                 };
                 // `scratch.r2` holds the candidate's residuals from here on.
                 std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
-                let mut gathered = false;
+                let mut compacted = false;
                 if cfg.local_optimization {
                     lo_runs += 1;
-                    gathered = local_optimization(isa, d, scorer, scratch, &mut cand);
+                    compacted = local_optimization(isa, d, scorer, scratch, &mut cand);
                 }
                 if !(cand.cost < best_cost) {
                     // a contender that stayed behind the best (its LO overwrote `scratch.inl`)
                     inl_is_best = false;
                     continue;
                 }
-                if !gathered {
-                    scratch.inl.gather(isa, d, &scratch.r2, scorer);
+                if !compacted {
+                    scratch.inl.compact(isa, d, &scratch.r2, scorer);
                 }
                 // A consensus on one line (the touchline case) must not win nor stop the loop:
                 // it fixes no homography. One pass over its inliers decides most sets.
@@ -259,12 +262,12 @@ fn local_optimization<S: Scorer>(
     isa: Isa,
     d: &SoaData,
     scorer: S,
-    scratch: &mut LoScratch,
+    scratch: &mut Scratch,
     best: &mut Best,
 ) -> bool {
     let mut current = false;
     for _ in 0..LO_MAX_STEPS {
-        scratch.inl.gather(isa, d, &scratch.r2, scorer);
+        scratch.inl.compact(isa, d, &scratch.r2, scorer);
         current = true;
         // Refit on at most LO_MAX_INLIERS of them: the rows are scrambled, so the first ones
         // are a random subset, and a refit from a few hundred inliers is within the noise of
@@ -321,7 +324,7 @@ fn bound(inliers: usize, n: usize, confidence: f64, acceptance: f64) -> usize {
         W_SD
     };
     let w_low = (w - k * (w * (1.0 - w) / n as f64).sqrt()).max(0.5 * w);
-    required_iterations(w_low, confidence, acceptance)
+    required_draws(w_low, confidence, acceptance)
 }
 
 #[cfg(test)]
@@ -361,7 +364,7 @@ mod tests {
         let (src, dst) = data();
         let n = src.len();
         let isa = Isa::detect();
-        let (mut d, mut scratch) = (SoaData::default(), LoScratch::default());
+        let (mut d, mut scratch) = (SoaData::default(), Scratch::default());
         let loaded = load(isa, &src, &dst, Scramble::new(n), &mut d, &mut scratch.rows).unwrap();
         scratch.resize(&d);
         let t = 3.0 * loaded.sides[1].unwrap().0.scale;

@@ -3,11 +3,10 @@
 //! pass after scoring — the LO/polish refits, the degeneracy tests, the LM polish — runs over
 //! the inliers only, with unit-stride vectorised loops, instead of over all N points with a mask.
 
-use super::kernel::{fma, Isa, SoaData};
+use super::isa::Isa;
+use super::kernel::SoaData;
 use super::prepare::Scramble;
 use super::scorer::Scorer;
-#[cfg(target_arch = "x86_64")]
-use super::simd;
 
 /// The arrays are padded with zero-weight entries to a multiple of this.
 pub(crate) const PAD: usize = 4;
@@ -33,24 +32,37 @@ pub(crate) struct Inliers {
 }
 
 impl Inliers {
-    /// The points where the scorer's weight at `r2` is positive (exactly the inliers,
-    /// `r² < t²`): one branch-free pass (every row is written, the cursor advances on inliers).
-    pub fn gather<S: Scorer>(&mut self, isa: Isa, d: &SoaData, r2: &[f64], scorer: S) -> usize {
+    /// Compact the points where the scorer's weight at `r2` is positive (exactly the inliers,
+    /// `r² < t²`) into these arrays, their weights beside them, and mark their rows: one
+    /// branch-free pass (every row is written, the cursor advances on inliers). The count.
+    pub fn compact<S: Scorer>(&mut self, isa: Isa, d: &SoaData, r2: &[f64], scorer: S) -> usize {
         let n = d.len();
         for a in self.columns() {
             a.resize(n + PAD, 0.0);
         }
         self.mask.resize(n.div_ceil(4), 0);
         self.rows_n = n;
+        let cols = [&d.x[..n], &d.y[..n], &d.u[..n], &d.v[..n]];
+        let Inliers {
+            x,
+            y,
+            u,
+            v,
+            w,
+            mask,
+            ..
+        } = self;
+        let out = [&mut x[..], &mut y[..], &mut u[..], &mut v[..], &mut w[..]];
         #[cfg(target_arch = "x86_64")]
-        if isa == Isa::Avx2Fma {
-            // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
+        if let Isa::Avx2Fma(_) = isa {
+            // SAFETY: an `Isa::Avx2Fma` holds a token that only `Isa::detect` makes, after
+            // detecting AVX2 and FMA.
             #[allow(unsafe_code)]
             let k = unsafe {
                 if S::HARD {
-                    simd::gather::<true>(d, r2, scorer.threshold_sq(), self)
+                    compact_avx2::<true>(cols, &r2[..n], scorer.threshold_sq(), out, mask)
                 } else {
-                    simd::gather::<false>(d, r2, scorer.threshold_sq(), self)
+                    compact_avx2::<false>(cols, &r2[..n], scorer.threshold_sq(), out, mask)
                 }
             };
             if !S::HARD {
@@ -61,30 +73,7 @@ impl Inliers {
             return self.finish(k);
         }
         let _ = isa;
-        let (x, y, u, v, r2) = (&d.x[..n], &d.y[..n], &d.u[..n], &d.v[..n], &r2[..n]);
-        let (ox, oy, ou, ov, ow) = (
-            &mut self.x[..n + PAD],
-            &mut self.y[..n + PAD],
-            &mut self.u[..n + PAD],
-            &mut self.v[..n + PAD],
-            &mut self.w[..n + PAD],
-        );
-        let mut k = 0usize;
-        for (b, byte) in self.mask.iter_mut().enumerate() {
-            let mut m = 0u8;
-            for i in 4 * b..(4 * b + 4).min(n) {
-                let w = scorer.weight(r2[i]);
-                ox[k] = x[i];
-                oy[k] = y[i];
-                ou[k] = u[i];
-                ov[k] = v[i];
-                ow[k] = w;
-                let ok = w > 0.0;
-                m |= u8::from(ok) << (i - 4 * b);
-                k += usize::from(ok);
-            }
-            *byte = m;
-        }
+        let k = compact_portable(cols, &r2[..n], scorer, out, mask);
         self.finish(k)
     }
 
@@ -162,6 +151,18 @@ impl Inliers {
     pub fn padded(&self) -> usize {
         self.len.div_ceil(PAD) * PAD
     }
+
+    /// The columns `x, y, u, v, w` up to the padding (what the kernels over the inliers read).
+    pub fn padded_columns(&self) -> [&[f64]; 5] {
+        let n = self.padded();
+        [
+            &self.x[..n],
+            &self.y[..n],
+            &self.u[..n],
+            &self.v[..n],
+            &self.w[..n],
+        ]
+    }
 }
 
 /// The inlier bits of the rows with `r2 < t2` into `mask` (resized to `r2.len().div_ceil(4)`
@@ -170,10 +171,11 @@ pub(crate) fn row_mask(isa: Isa, r2: &[f64], t2: f64, mask: &mut Vec<u8>) -> usi
     let n = r2.len();
     mask.resize(n.div_ceil(4), 0);
     #[cfg(target_arch = "x86_64")]
-    if isa == Isa::Avx2Fma {
-        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
+    if let Isa::Avx2Fma(_) = isa {
+        // SAFETY: an `Isa::Avx2Fma` holds a token that only `Isa::detect` makes, after
+        // detecting AVX2 and FMA.
         #[allow(unsafe_code)]
-        return unsafe { simd::row_mask(r2, t2, mask) };
+        return unsafe { row_mask_avx2(r2, t2, mask) };
     }
     let _ = isa;
     let mut k = 0usize;
@@ -188,117 +190,183 @@ pub(crate) fn row_mask(isa: Isa, r2: &[f64], t2: f64, mask: &mut Vec<u8>) -> usi
     k
 }
 
-/// Weighted moment sums of the refit's normal matrix (see `local_opt.rs`):
-/// `acc[k][e] = Σᵢ wᵢ·fₖ(uᵢ, vᵢ)·ppᵀ[e]` with `f = (1, u, v, u² + v²)` and the six unique
-/// entries of `ppᵀ` (`xx, xy, x, yy, y, 1`), `p = (x, y, 1)`. Two passes of twelve
-/// accumulators in `PAD` independent lanes, which LLVM keeps in vector registers.
-#[inline(always)]
-fn moments_impl<const FMA: bool>(s: &Inliers) -> [[f64; 6]; 4] {
-    let n = s.padded();
-    let (x, y, u, v, w) = (&s.x[..n], &s.y[..n], &s.u[..n], &s.v[..n], &s.w[..n]);
-    let mut out = [[0.0f64; 6]; 4];
-    for pass in 0..2 {
-        let mut acc = [[[0.0f64; PAD]; 6]; 2];
-        let chunks = x
-            .chunks_exact(PAD)
-            .zip(y.chunks_exact(PAD))
-            .zip(u.chunks_exact(PAD).zip(v.chunks_exact(PAD)))
-            .zip(w.chunks_exact(PAD));
-        for (((xc, yc), (uc, vc)), wc) in chunks {
-            for l in 0..PAD {
-                let (xj, yj, wj) = (xc[l], yc[l], wc[l]);
-                let f = if pass == 0 {
-                    [wj, wj * uc[l]]
-                } else {
-                    [wj * vc[l], wj * fma::<FMA>(uc[l], uc[l], vc[l] * vc[l])]
-                };
-                let pp = [xj * xj, xj * yj, xj, yj * yj, yj, 1.0];
-                for k in 0..2 {
-                    for e in 0..6 {
-                        acc[k][e][l] = fma::<FMA>(pp[e], f[k], acc[k][e][l]);
-                    }
-                }
-            }
+/// [`Inliers::compact`] in plain Rust: `cols` are the data's `x, y, u, v`, `out` the inlier
+/// arrays `x, y, u, v, w` (each at least `n + PAD` long), `mask` the row mask.
+fn compact_portable<S: Scorer>(
+    [x, y, u, v]: [&[f64]; 4],
+    r2: &[f64],
+    scorer: S,
+    [ox, oy, ou, ov, ow]: [&mut [f64]; 5],
+    mask: &mut [u8],
+) -> usize {
+    let n = r2.len();
+    let mut k = 0usize;
+    for (b, byte) in mask.iter_mut().enumerate() {
+        let mut m = 0u8;
+        for i in 4 * b..(4 * b + 4).min(n) {
+            let w = scorer.weight(r2[i]);
+            ox[k] = x[i];
+            oy[k] = y[i];
+            ou[k] = u[i];
+            ov[k] = v[i];
+            ow[k] = w;
+            let ok = w > 0.0;
+            m |= u8::from(ok) << (i - 4 * b);
+            k += usize::from(ok);
         }
-        for k in 0..2 {
-            for e in 0..6 {
-                out[2 * pass + k][e] = acc[k][e].iter().sum();
-            }
-        }
+        *byte = m;
     }
-    out
+    k
 }
 
-/// The refit's moment sums over the inliers (see `moments_impl`).
-pub(crate) fn moments(isa: Isa, s: &Inliers) -> [[f64; 6]; 4] {
-    match isa {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
-        #[allow(unsafe_code)]
-        Isa::Avx2Fma => unsafe { simd::moments(s) },
-        _ => moments_impl::<false>(s),
-    }
-}
-
-/// Sums `(n, Σu, Σv, Σu², Σuv, Σv²)` over the inliers' destination points — all of them, or,
-/// with `line = Some((c, n, tol))`, those within `tol` of the line through `c` with unit
-/// normal `n` — and the number farther than `tol` from that line.
-#[inline(always)]
-fn line_sums_impl<const FMA: bool>(
-    s: &Inliers,
-    line: Option<([f64; 2], [f64; 2], f64)>,
-) -> ([f64; 6], usize) {
-    let n = s.padded();
-    let (u, v, w) = (&s.u[..n], &s.v[..n], &s.w[..n]);
-    let (c, nrm, tol) = line.unwrap_or(([0.0; 2], [0.0; 2], f64::INFINITY));
-    let mut acc = [[0.0f64; PAD]; 6];
-    let mut far = [0.0f64; PAD];
-    for ((uc, vc), wc) in u
-        .chunks_exact(PAD)
-        .zip(v.chunks_exact(PAD))
-        .zip(w.chunks_exact(PAD))
-    {
-        for l in 0..PAD {
-            let (uj, vj) = (uc[l], vc[l]);
-            let dist = ((uj - c[0]) * nrm[0] + (vj - c[1]) * nrm[1]).abs();
-            // padding rows (weight 0) count nowhere
-            let valid = if wc[l] > 0.0 { 1.0 } else { 0.0 };
-            let k = if dist <= tol { valid } else { 0.0 };
-            far[l] += valid - k;
-            let t = [k, k * uj, k * vj, k * uj * uj, k * uj * vj, k * vj * vj];
-            for e in 0..6 {
-                acc[e][l] += t[e];
+/// For each 4-bit inlier mask, the 32-bit lane permutation that packs the selected f64 lanes
+/// first (f64 lane `i` = 32-bit lanes `2i, 2i + 1`).
+#[cfg(target_arch = "x86_64")]
+const PACK64: [[i32; 8]; 16] = {
+    let mut t = [[0i32; 8]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut k = 0usize;
+        let mut i = 0usize;
+        while i < 4 {
+            if m & (1 << i) != 0 {
+                t[m][2 * k] = (2 * i) as i32;
+                t[m][2 * k + 1] = (2 * i + 1) as i32;
+                k += 1;
             }
+            i += 1;
         }
+        m += 1;
     }
-    (
-        std::array::from_fn(|e| acc[e].iter().sum()),
-        far.iter().sum::<f64>() as usize,
-    )
+    t
+};
+
+/// The inlier bits of the rows with `r2 < t2` into `mask` (bit `i % 4` of byte `i / 4`, as
+/// [`Inliers::compact`] writes them; `mask` holds `r2.len().div_ceil(4)` bytes); the inlier count.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(unsafe_code)]
+fn row_mask_avx2(r2: &[f64], t2: f64, mask: &mut [u8]) -> usize {
+    use std::arch::x86_64::{
+        _mm256_cmp_pd, _mm256_loadu_pd, _mm256_movemask_pd, _mm256_set1_pd, _CMP_LT_OQ,
+    };
+    let n = r2.len();
+    let n4 = n / 4 * 4;
+    assert!(mask.len() >= n.div_ceil(4));
+    let t2v = _mm256_set1_pd(t2);
+    let mut k = 0usize;
+    for (b, chunk) in mask[..n4 / 4].iter_mut().zip(r2.chunks_exact(4)) {
+        // SAFETY: `chunk` holds 4 entries
+        let r = unsafe { _mm256_loadu_pd(chunk.as_ptr()) };
+        let m = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r, t2v)) as u8;
+        *b = m;
+        k += m.count_ones() as usize;
+    }
+    if n4 < n {
+        let mut m = 0u8;
+        for (i, &r) in r2[n4..].iter().enumerate() {
+            m |= u8::from(r < t2) << i;
+        }
+        mask[n4 / 4] = m;
+        k += m.count_ones() as usize;
+    }
+    k
 }
 
-/// See `line_sums_impl`.
-pub(crate) fn line_sums(
-    isa: Isa,
-    s: &Inliers,
-    line: Option<([f64; 2], [f64; 2], f64)>,
-) -> ([f64; 6], usize) {
-    match isa {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
-        #[allow(unsafe_code)]
-        Isa::Avx2Fma => unsafe { simd::line_sums(s, line) },
-        _ => line_sums_impl::<false>(s, line),
+/// [`compact_portable`] with AVX2: the rows with `r2 < t2` into `out` (`x, y, u, v` and, in
+/// `w`, their `r2` — the caller turns it into weights — or, with `HARD`, the weight 1; `mask`
+/// gets the inlier bits, four rows per byte), 4 rows per step by table-driven permutes. The
+/// number of inliers.
+///
+/// Its memory safety does not depend on the caller: the stores go through raw pointers (a bounds-checked store per lane would cost the compaction its
+/// speed), so the lengths they rely on are checked here with `assert!` — once per call, not
+/// per row — and every store is within them (see the SAFETY comment in the loop).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(unsafe_code)]
+fn compact_avx2<const HARD: bool>(
+    [x, y, u, v]: [&[f64]; 4],
+    r2: &[f64],
+    t2: f64,
+    [ox, oy, ou, ov, ow]: [&mut [f64]; 5],
+    mask: &mut [u8],
+) -> usize {
+    use std::arch::x86_64::{
+        __m256d, _mm256_castpd_si256, _mm256_castsi256_pd, _mm256_cmp_pd, _mm256_loadu_pd,
+        _mm256_loadu_si256, _mm256_movemask_pd, _mm256_permutevar8x32_epi32, _mm256_set1_pd,
+        _mm256_storeu_pd, _CMP_LT_OQ,
+    };
+    let n = r2.len();
+    let n4 = n / 4 * 4;
+    // the loads read 4 entries at j < n4 ≤ n of every input
+    assert!([x.len(), y.len(), u.len(), v.len()] == [n; 4]);
+    // the stores write 4 lanes at k ≤ j < n, so every output needs n + PAD entries (PAD = 4)
+    assert!([ox.len(), oy.len(), ou.len(), ov.len(), ow.len()]
+        .iter()
+        .all(|&l| l >= n + PAD));
+    // one mask byte per 4 rows
+    assert!(mask.len() >= n.div_ceil(4));
+    let t2v = _mm256_set1_pd(t2);
+    let ones = _mm256_set1_pd(1.0);
+    let mut k = 0usize;
+    let (px, py, pu, pv, pr) = (x.as_ptr(), y.as_ptr(), u.as_ptr(), v.as_ptr(), r2.as_ptr());
+    let (qx, qy, qu, qv, qw, qm) = (
+        ox.as_mut_ptr(),
+        oy.as_mut_ptr(),
+        ou.as_mut_ptr(),
+        ov.as_mut_ptr(),
+        ow.as_mut_ptr(),
+        mask.as_mut_ptr(),
+    );
+    let table = PACK64.as_ptr();
+    let mut j = 0;
+    while j < n4 {
+        // SAFETY: `j + 4 ≤ n4 ≤ n` for the loads; the stores write 4 lanes at `k ≤ j`, inside
+        // the `n + PAD` entries of every output array, and one mask byte at `j / 4 <
+        // n.div_ceil(4)` (all asserted above); `m < 16`, the table's rows.
+        unsafe {
+            let r = _mm256_loadu_pd(pr.add(j));
+            let m = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r, t2v)) as usize;
+            let perm = _mm256_loadu_si256(table.add(m).cast());
+            let pack = |a: __m256d| {
+                _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(a), perm))
+            };
+            _mm256_storeu_pd(qx.add(k), pack(_mm256_loadu_pd(px.add(j))));
+            _mm256_storeu_pd(qy.add(k), pack(_mm256_loadu_pd(py.add(j))));
+            _mm256_storeu_pd(qu.add(k), pack(_mm256_loadu_pd(pu.add(j))));
+            _mm256_storeu_pd(qv.add(k), pack(_mm256_loadu_pd(pv.add(j))));
+            // lanes past the packed ones are overwritten by the next step or the padding
+            _mm256_storeu_pd(qw.add(k), if HARD { ones } else { pack(r) });
+            *qm.add(j / 4) = m as u8;
+            k += m.count_ones() as usize;
+        }
+        j += 4;
     }
+    if n4 < n {
+        let mut m = 0u8;
+        for i in n4..n {
+            ox[k] = x[i];
+            oy[k] = y[i];
+            ou[k] = u[i];
+            ov[k] = v[i];
+            ow[k] = if HARD { 1.0 } else { r2[i] };
+            let ok = r2[i] < t2;
+            m |= u8::from(ok) << (i - n4);
+            k += usize::from(ok);
+        }
+        mask[n4 / 4] = m;
+    }
+    k
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::local_opt::moments;
     use super::super::scorer::MsacScorer;
     use super::*;
 
     #[test]
-    fn gather_keeps_the_inliers_in_order_and_pads_with_zero_weight() {
+    fn compaction_keeps_the_inliers_in_order_and_pads_with_zero_weight() {
         let n = 11;
         let d = SoaData {
             x: (0..n).map(f64::from).collect(),
@@ -309,7 +377,7 @@ mod tests {
         let r2: Vec<f64> = (0..n).map(|i| if i % 3 == 0 { 0.5 } else { 2.0 }).collect();
         let mut s = Inliers::default();
         assert_eq!(
-            s.gather(Isa::detect(), &d, &r2, MsacScorer { threshold_sq: 1.0 }),
+            s.compact(Isa::detect(), &d, &r2, MsacScorer { threshold_sq: 1.0 }),
             4
         );
         assert_eq!(s.rows().collect::<Vec<_>>(), [0, 3, 6, 9]);
@@ -336,14 +404,11 @@ mod tests {
                 .sum();
             assert!((m[1][0] - direct).abs() < 1e-9 * direct, "{isa:?}");
             assert_eq!(m[0][5], 4.0);
-            let (sums, far) = line_sums(isa, &s, None);
-            assert_eq!((sums[0], far), (4.0, 0));
-            assert_eq!(sums[1], 54.0);
         }
     }
 
     #[test]
-    fn both_kernels_gather_and_sum_the_same() {
+    fn both_kernels_compact_and_sum_the_same() {
         // every 4-bit inlier pattern appears, plus a tail of 3
         let n = 16 * 4 * 3 + 3;
         let d = SoaData {
@@ -366,8 +431,8 @@ mod tests {
                 threshold_sq: scorer_t2,
             };
             let (mut a, mut b) = (Inliers::default(), Inliers::default());
-            let ka = a.gather(Isa::Baseline, &d, &r2, sc);
-            let kb = b.gather(Isa::detect(), &d, &r2, sc);
+            let ka = a.compact(Isa::Baseline, &d, &r2, sc);
+            let kb = b.compact(Isa::detect(), &d, &r2, sc);
             assert_eq!(ka, kb);
             assert_eq!(a.rows().collect::<Vec<_>>(), b.rows().collect::<Vec<_>>());
             assert!(a.same_rows(&b));
@@ -382,13 +447,6 @@ mod tests {
                 for e in 0..6 {
                     assert!((ma[k][e] - mb[k][e]).abs() < 1e-12 * (1.0 + ma[k][e].abs()));
                 }
-            }
-            let line = Some(([0.1, 0.2], [0.6, 0.8], 0.3));
-            let (la, fa) = line_sums(Isa::Baseline, &a, line);
-            let (lb, fb) = line_sums(Isa::detect(), &b, line);
-            assert_eq!(fa, fb);
-            for e in 0..6 {
-                assert!((la[e] - lb[e]).abs() < 1e-12 * (1.0 + la[e].abs()));
             }
         }
     }

@@ -1,15 +1,12 @@
 //! The scoring kernel: forward residuals of one hypothesis over structure-of-arrays data,
 //! combined with the scorer's cost, the SPRT test and the exact early bail.
 //!
-//! Portability with speed: the generic kernel is compiled twice — for the baseline target
-//! (SSE2 on x86-64) and under `#[target_feature(enable = "avx2,fma")]` — and the AVX2 copy is
-//! chosen at run time ([`Isa::detect`]). Wheels and binaries therefore run on any x86-64 and
-//! still use 4-lane FMA arithmetic where the CPU has it. Two code-generation rules keep it fast:
-//! `mul_add` only in the FMA instantiation (elsewhere it is a libm call), and
-//! integer inlier counts (mixing float selects made LLVM emit branches).
+//! Portability with speed: the generic kernel is compiled twice by `isa_dispatch!` — for the
+//! baseline target and for AVX2 + FMA, chosen at run time (`isa.rs`). Two code-generation
+//! rules keep it fast: `mul_add` only in the FMA instantiation (elsewhere it is a libm call),
+//! and integer inlier counts (mixing float selects made LLVM emit branches).
 
-#![allow(unsafe_code)]
-
+use super::isa::{fma, isa_dispatch, Isa};
 use super::scorer::Scorer;
 use super::sprt::Sprt;
 
@@ -81,11 +78,6 @@ impl SoaData {
 /// assert_eq!(msac_score(Isa::Baseline, &id, &d, 9.0), (9.0, 1));
 /// ```
 pub fn msac_score(isa: Isa, h: &[f64; 9], d: &SoaData, threshold_sq: f64) -> (f64, usize) {
-    let isa = if isa == Isa::Avx2Fma && Isa::detect() != Isa::Avx2Fma {
-        Isa::Baseline
-    } else {
-        isa
-    };
     thread_local! {
         static BUF: std::cell::RefCell<Block> = const { std::cell::RefCell::new([0.0; BLOCK]) };
     }
@@ -112,42 +104,6 @@ pub fn msac_score(isa: Isa, h: &[f64; 9], d: &SoaData, threshold_sq: f64) -> (f6
     }
 }
 
-/// Which instantiation of the kernel to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Isa {
-    /// The build's baseline target (SSE2 on x86-64).
-    Baseline,
-    /// AVX2 + FMA, detected at run time.
-    Avx2Fma,
-}
-
-impl Isa {
-    /// The best kernel this CPU runs. `HOMOG_FORCE_BASELINE=1` in the environment forces the
-    /// baseline path (for benchmarks of the portable path).
-    ///
-    /// ```
-    /// let isa = homog_core::robust::Isa::detect();
-    /// assert!(matches!(isa, homog_core::robust::Isa::Baseline | homog_core::robust::Isa::Avx2Fma));
-    /// ```
-    pub fn detect() -> Isa {
-        static ISA: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
-        *ISA.get_or_init(|| {
-            if std::env::var_os("HOMOG_FORCE_BASELINE").is_some_and(|v| v == "1") {
-                return Isa::Baseline;
-            }
-            #[cfg(target_arch = "x86_64")]
-            {
-                if std::arch::is_x86_feature_detected!("avx2")
-                    && std::arch::is_x86_feature_detected!("fma")
-                {
-                    return Isa::Avx2Fma;
-                }
-            }
-            Isa::Baseline
-        })
-    }
-}
-
 /// What scoring one hypothesis gave.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Outcome {
@@ -157,16 +113,6 @@ pub(crate) enum Outcome {
     SprtRejected { evaluated: usize, inliers: usize },
     /// Its running cost passed the best cost: it cannot win.
     Bailed,
-}
-
-/// `a·b + c`, fused only in the FMA instantiation (elsewhere `mul_add` is a libm call).
-#[inline(always)]
-pub(crate) fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA {
-        a.mul_add(b, c)
-    } else {
-        a * b + c
-    }
 }
 
 #[inline(always)]
@@ -281,32 +227,6 @@ fn score_impl<S: Scorer, const FMA: bool>(
     }
     Outcome::Scored { cost, inliers }
 }
-
-/// Define `$name(isa, args…)`, which runs the generic `$imp::<…, FMA>` compiled for the
-/// baseline target or, when `isa` is [`Isa::Avx2Fma`], under `#[target_feature(enable =
-/// "avx2,fma")]` (the body must be `#[inline(always)]` so it is compiled with those features).
-macro_rules! isa_dispatch {
-    ($(#[$m:meta])* $vis:vis fn $name:ident $(<$($g:ident : $b:path),*>)?
-        ($($arg:ident : $ty:ty),* $(,)?) -> $ret:ty => $imp:ident;) => {
-        $(#[$m])*
-        #[allow(unsafe_code)]
-        $vis fn $name $(<$($g: $b),*>)? (isa: $crate::robust::Isa, $($arg: $ty),*) -> $ret {
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2,fma")]
-            fn avx2 $(<$($g: $b),*>)? ($($arg: $ty),*) -> $ret {
-                $imp::<$($($g,)*)? true>($($arg),*)
-            }
-            match isa {
-                #[cfg(target_arch = "x86_64")]
-                // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection of AVX2
-                // and FMA (`Isa::detect`).
-                $crate::robust::Isa::Avx2Fma => unsafe { avx2 $(::<$($g),*>)? ($($arg),*) },
-                _ => $imp::<$($($g,)*)? false>($($arg),*),
-            }
-        }
-    };
-}
-pub(crate) use isa_dispatch;
 
 isa_dispatch! {
     /// Score one hypothesis (row-major H in the data's frame), its squared residuals written

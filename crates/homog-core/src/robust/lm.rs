@@ -11,8 +11,8 @@
 //! `Σ (û² + v̂²)·bbᵀ/w²`, and `Jᵀr` three more sums.
 
 use super::inliers::{Inliers, PAD};
-use super::kernel::{fma, Isa};
-use super::local_opt::spd_inverse3;
+use super::isa::{fma, Isa};
+use super::linalg::spd_inverse3;
 
 /// Number of per-point sums.
 const SUMS: usize = 28;
@@ -65,17 +65,15 @@ fn point_sums<const FMA: bool>(p: &[f64; 8], x: f64, y: f64, u: f64, v: f64) -> 
     ]
 }
 
-/// Sum of the 28 sums over the inliers (only their cost, the last, with `cost_only`).
+/// The 28 sums over the inliers (only their cost, the last, with `cost_only`); the
+/// columns are the inlier arrays `x, y, u, v, w`, `len` long (no padding).
 #[inline(always)]
-fn sums_impl<const FMA: bool>(inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
-    let m = inl.len;
-    let (x, y, u, v, w) = (
-        &inl.x[..m],
-        &inl.y[..m],
-        &inl.u[..m],
-        &inl.v[..m],
-        &inl.w[..m],
-    );
+fn sums_impl<const FMA: bool>(
+    [x, y, u, v, w]: [&[f64]; 5],
+    p: &[f64; 8],
+    cost_only: bool,
+) -> [f64; SUMS] {
+    let m = x.len();
     let mut out = [0.0f64; SUMS];
     if cost_only {
         let mut acc = [0.0f64; PAD];
@@ -117,14 +115,19 @@ fn sums_impl<const FMA: bool>(inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [
     out
 }
 
-/// See `sums_impl`.
+/// The sums over the inliers (see `sums_impl`).
 fn sums(isa: Isa, inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
     match isa {
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection.
+        // SAFETY: an `Isa::Avx2Fma` holds a token that only `Isa::detect` makes, after
+        // detecting AVX2 and FMA.
         #[allow(unsafe_code)]
-        Isa::Avx2Fma => unsafe { super::simd::lm_sums(inl, p, cost_only) },
-        _ => sums_impl::<false>(inl, p, cost_only),
+        Isa::Avx2Fma(_) => unsafe { sums_avx2(inl.padded_columns(), p, cost_only) },
+        _ => {
+            let m = inl.len;
+            let [x, y, u, v, w] = inl.padded_columns();
+            sums_impl::<false>([&x[..m], &y[..m], &u[..m], &v[..m], &w[..m]], p, cost_only)
+        }
     }
 }
 
@@ -269,6 +272,85 @@ pub(crate) fn lm_forward(
     improved.then(|| std::array::from_fn(|i| if i == 8 { 1.0 } else { p[i] }))
 }
 
+/// [`sums_impl`] with AVX2 + FMA intrinsics, one register per sum (LLVM does not vectorise
+/// this 28-accumulator reduction), over the padded columns (padding has weight 0).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn sums_avx2([x, y, u, v, w]: [&[f64]; 5], p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
+    use super::isa::avx2::{hsum, load};
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_cmp_pd, _mm256_div_pd, _mm256_fmadd_pd,
+        _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_sub_pd, _CMP_LT_OQ,
+    };
+    let n = x.len();
+    debug_assert!(n.is_multiple_of(PAD));
+    let pv: [__m256d; 8] = std::array::from_fn(|i| _mm256_set1_pd(p[i]));
+    let one = _mm256_set1_pd(1.0);
+    let zero = _mm256_setzero_pd();
+    let mut a = [_mm256_setzero_pd(); 28];
+    let mut j = 0;
+    while j < n {
+        let (xj, yj) = (load(x, j), load(y, j));
+        // padding rows: weight 0 → mask 0 (their residuals are finite: w = 1 at the origin)
+        let valid = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(zero, load(w, j)), one);
+        let den = _mm256_fmadd_pd(pv[6], xj, _mm256_fmadd_pd(pv[7], yj, one));
+        let iw = _mm256_div_pd(valid, den);
+        let pu = _mm256_mul_pd(
+            _mm256_fmadd_pd(pv[0], xj, _mm256_fmadd_pd(pv[1], yj, pv[2])),
+            iw,
+        );
+        let pw = _mm256_mul_pd(
+            _mm256_fmadd_pd(pv[3], xj, _mm256_fmadd_pd(pv[4], yj, pv[5])),
+            iw,
+        );
+        // iw is 0 on padding, so pu = pw = 0 there, and so are the padded u, v
+        let ru = _mm256_sub_pd(pu, load(u, j));
+        let rv = _mm256_sub_pd(pw, load(v, j));
+        // every sum carries the point's weight (0 on padding)
+        let wt = load(w, j);
+        let r2 = _mm256_fmadd_pd(ru, ru, _mm256_mul_pd(rv, rv));
+        a[27] = _mm256_fmadd_pd(wt, r2, a[27]);
+        if !cost_only {
+            let sw = _mm256_mul_pd(wt, _mm256_mul_pd(iw, iw));
+            let (xx, xy, yy) = (
+                _mm256_mul_pd(xj, xj),
+                _mm256_mul_pd(xj, yj),
+                _mm256_mul_pd(yj, yj),
+            );
+            let q = [xx, xy, xj, yy, yj];
+            for e in 0..5 {
+                a[e] = _mm256_fmadd_pd(sw, q[e], a[e]);
+            }
+            a[5] = _mm256_add_pd(a[5], sw);
+            let su = _mm256_mul_pd(sw, pu);
+            let sv = _mm256_mul_pd(sw, pw);
+            let r = [xx, xy, yy, xj, yj];
+            for e in 0..5 {
+                a[6 + e] = _mm256_fmadd_pd(su, r[e], a[6 + e]);
+                a[11 + e] = _mm256_fmadd_pd(sv, r[e], a[11 + e]);
+            }
+            let sr = _mm256_mul_pd(sw, _mm256_fmadd_pd(pu, pu, _mm256_mul_pd(pw, pw)));
+            a[16] = _mm256_fmadd_pd(sr, xx, a[16]);
+            a[17] = _mm256_fmadd_pd(sr, xy, a[17]);
+            a[18] = _mm256_fmadd_pd(sr, yy, a[18]);
+            let wiw = _mm256_mul_pd(wt, iw);
+            let gu = _mm256_mul_pd(ru, wiw);
+            let gv = _mm256_mul_pd(rv, wiw);
+            let gb = _mm256_mul_pd(_mm256_fmadd_pd(pu, ru, _mm256_mul_pd(pw, rv)), wiw);
+            a[19] = _mm256_fmadd_pd(gu, xj, a[19]);
+            a[20] = _mm256_fmadd_pd(gu, yj, a[20]);
+            a[21] = _mm256_add_pd(a[21], gu);
+            a[22] = _mm256_fmadd_pd(gv, xj, a[22]);
+            a[23] = _mm256_fmadd_pd(gv, yj, a[23]);
+            a[24] = _mm256_add_pd(a[24], gv);
+            a[25] = _mm256_fmadd_pd(gb, xj, a[25]);
+            a[26] = _mm256_fmadd_pd(gb, yj, a[26]);
+        }
+        j += 4;
+    }
+    std::array::from_fn(|e| hsum(a[e]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::kernel::SoaData;
@@ -291,7 +373,7 @@ mod tests {
         let (u, v): (Vec<f64>, Vec<f64>) = (0..n as usize).map(|i| map(&truth, x[i], y[i])).unzip();
         let d = SoaData { x, y, u, v };
         let mut inl = Inliers::default();
-        inl.gather(
+        inl.compact(
             Isa::detect(),
             &d,
             &vec![0.0; n as usize],

@@ -18,10 +18,10 @@
 
 use super::driver::{LoopConfig, LoopResult};
 use super::kernel::{residuals, SoaData};
-use super::local_opt::LoScratch;
 use super::report::StopReason;
 use super::sampler::Sampler;
-use super::termination::required_iterations;
+use super::termination::required_draws;
+use super::workspace::Scratch;
 use crate::solvers::solve_4pt;
 
 /// Inlier ratio the sample count is sized for: the breakdown point of the median.
@@ -92,12 +92,11 @@ pub(crate) fn search<Smp: Sampler>(
     d: &SoaData,
     sampler: &mut Smp,
     cfg: &LoopConfig,
-    scratch: &mut LoScratch,
+    scratch: &mut Scratch,
     min_threshold_sq: f64,
 ) -> (LoopResult, f64) {
     let scorer = LmedsScorer { n: d.len() };
-    let required =
-        required_iterations(LMEDS_INLIER_RATIO, cfg.confidence, 1.0).max(cfg.min_iterations);
+    let required = required_draws(LMEDS_INLIER_RATIO, cfg.confidence, 1.0).max(cfg.min_iterations);
     let target = required.min(cfg.max_iterations);
     let (mut iterations, mut draws) = (0usize, 0usize);
     let mut best: Option<([f64; 9], f64)> = None;

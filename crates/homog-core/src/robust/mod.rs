@@ -1,17 +1,28 @@
 //! The robust estimator, written once, with its strategies as separate pieces (the vocabulary
 //! of OpenCV's USAC, the economy of PoseLib).
 //!
-//! | piece | file | choices |
+//! In the order a call runs them:
+//!
+//! | piece | file | what it holds |
 //! |---|---|---|
-//! | sampler | `sampler.rs` | [`UniformSampler`] (seeded), [`ProsacSampler`] (quality-sorted) |
+//! | data | `prepare.rs` | the scrambled row order (a Weyl walk), the Hartley-normalised SoA rows: a moments pass, then one normalising pass (SSE2 and AVX2 beside the portable code) |
+//! | sampler | `sampler.rs` | [`UniformSampler`] (seeded), [`ProsacSampler`] (quality-sorted), the seeded [`Rng`] |
 //! | minimal solver + sample checks | `solvers/minimal.rs` | closed form, collinearity + orientation |
 //! | scorer | `scorer.rs`, `lmeds.rs` | [`RansacScorer`], [`MsacScorer`] (default), [`MagsacScorer`]; [`LmedsScorer`] (median, its own search loop) |
-//! | verification | `sprt.rs`, `kernel.rs` | SPRT + exact early bail, runtime-dispatched AVX2 kernel |
-//! | local optimisation | `local_opt.rs` | iterated weighted DLT on each new best |
-//! | termination | `termination.rs` | adaptive by confidence, capped by `max_iterations` |
-//! | data | `prepare.rs` | scrambled rows, SoA, Hartley-normalised: a moments pass, then one gather |
-//! | polish | `estimate.rs` | DLT refits until the inlier set is stable, then LM |
-//! | degeneracy | `degeneracy.rs` | off-line count, DLT conditioning, spread |
+//! | verification | `sprt.rs`, `kernel.rs` | SPRT; the scoring kernel with the exact early bail |
+//! | the loop | `driver.rs` | `hypothesise_and_verify`: sample, solve, score, verify, LO, terminate |
+//! | local optimisation | `local_opt.rs` | the weighted DLT refit (normal matrix from moment sums, inverse iteration) of LO and the polish |
+//! | termination | `termination.rs` | [`required_draws`]: adaptive by confidence, capped by `max_iterations` |
+//! | inlier sets | `inliers.rs` | compaction of a model's inliers, row masks |
+//! | linear algebra | `linalg.rs` | the block (Schur complement) solver of a DLT normal matrix, inverse iteration |
+//! | polish | `polish.rs`, `lm.rs` | DLT rounds until the inlier set is stable, consensus, degeneracy verdict with fallback, LM, final mask |
+//! | degeneracy | `degeneracy.rs` | off-line count, the DLT spectrum and conditioning, spread |
+//! | workspace | `workspace.rs` | every buffer of a call, reused per thread |
+//! | instruction set | `isa.rs` | [`Isa`]: baseline or AVX2 + FMA (a token only run-time detection makes), `isa_dispatch!` |
+//! | options, report | `options.rs`, `report.rs` | [`RobustOptions`], [`RobustReport`] |
+//!
+//! Kernels are leaves: each takes slices and returns numbers, its AVX2 body beside its
+//! portable twin in the file of its concept.
 //!
 //! **Why the split?** Each piece can be tested and benchmarked alone, a new scorer or sampler
 //! is a new type rather than a fork of the loop, and the loop (`driver.rs`) is monomorphised
@@ -20,7 +31,9 @@
 mod degeneracy;
 mod driver;
 mod inliers;
+mod isa;
 mod kernel;
+mod linalg;
 mod lm;
 mod lmeds;
 mod local_opt;
@@ -30,16 +43,16 @@ mod prepare;
 mod report;
 mod sampler;
 mod scorer;
-mod simd;
 mod sprt;
 mod termination;
+mod workspace;
 
 pub use degeneracy::{CONDITIONING_TOLERANCE, OFF_LINE_FACTOR, SPREAD_FACTOR};
 pub(crate) use driver::{hypothesise_and_verify, LoopConfig};
-pub use kernel::{msac_score, Isa, SoaData};
+pub use isa::{Avx2FmaToken, Isa};
+pub use kernel::{msac_score, SoaData};
 pub(crate) use lmeds::search as lmeds_search;
 pub use lmeds::{LmedsScorer, LMEDS_INLIER_RATIO, LMEDS_INLIER_SIGMAS, LMEDS_SIGMA_FACTOR};
-pub(crate) use local_opt::LoScratch;
 pub use options::{
     RobustMethod, RobustOptions, DEFAULT_CONFIDENCE, DEFAULT_DRAWS_PER_ITERATION,
     DEFAULT_MAX_ITERATIONS, DEFAULT_THRESHOLD,
@@ -50,4 +63,5 @@ pub(crate) use prepare::{load, Scramble};
 pub use report::{Degeneracy, RobustReport, StopReason};
 pub use sampler::{ProsacSampler, Rng, Sampler, UniformSampler, PROSAC_T_N};
 pub use scorer::{MagsacScorer, MsacScorer, RansacScorer, Scorer};
-pub use termination::required_iterations;
+pub use termination::required_draws;
+pub(crate) use workspace::{Scratch, Workspace};

@@ -12,15 +12,19 @@
 //!    de-normalises them.
 
 use super::degeneracy::assess;
+use super::degeneracy::spectrum;
 use super::driver::LoopResult;
 use super::inliers::Inliers;
-use super::kernel::{cost_of, Isa, SoaData};
+use super::isa::Isa;
+use super::kernel::{cost_of, SoaData};
 use super::lm::lm_forward;
-use super::local_opt::{normal_matrix, refit, spectrum, LoScratch, Matrix9};
+use super::local_opt::{normal_matrix, refit};
 use super::prepare::Scramble;
 use super::report::{Degeneracy, StopReason};
 use super::scorer::{MagsacScorer, Scorer};
+use super::workspace::Scratch;
 use crate::error::{Error, Result};
+use crate::types::Matrix9;
 
 /// Minimum consensus: a model needs `min(N, max(MIN_CONSENSUS, 4 + k))` inliers, where `k` is
 /// the support chance alone would give it (see `chance_inliers`).
@@ -86,7 +90,7 @@ pub(crate) fn polish<S: Scorer>(
     res: &LoopResult,
     scorer: S,
     setup: &PolishSetup<'_>,
-    scratch: &mut LoScratch,
+    scratch: &mut Scratch,
 ) -> Result<Polished> {
     let PolishSetup { d, order, isa, .. } = *setup;
     let n = d.len();
@@ -133,7 +137,7 @@ pub(crate) fn polish<S: Scorer>(
             break; // refitting the same set would give the same model
         }
         std::mem::swap(&mut scratch.inl, &mut scratch.inl_alt);
-        scratch.inl.gather(isa, d, &scratch.r2, scorer);
+        scratch.inl.compact(isa, d, &scratch.r2, scorer);
         if scratch.inl.same_rows(&scratch.inl_alt) {
             normal = Some(r.normal);
             break;
@@ -170,7 +174,7 @@ pub(crate) fn polish<S: Scorer>(
         let tukey = MagsacScorer {
             threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
         };
-        scratch.inl_alt.gather(isa, d, &scratch.r2, tukey);
+        scratch.inl_alt.compact(isa, d, &scratch.r2, tukey);
         if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS) {
             // keep the polished model unless it loses more than 1 % of the inliers (points
             // at the threshold come and go)

@@ -5,7 +5,8 @@
 //! measures the scatter's flatness and the destination's bounding box, and brings the input
 //! into the cache), then one gathering the rows already normalised.
 
-use super::kernel::{Isa, SoaData};
+use super::isa::Isa;
+use super::kernel::SoaData;
 use crate::normalize::Similarity;
 use crate::types::Point2;
 
@@ -98,7 +99,7 @@ pub(crate) fn load(
     // 2.3 µs at N = 1000, measured with the normalisation in passes of its own).
     rows.resize(n, [0.0; 4]);
     let cols = [&mut d.x[..n], &mut d.y[..n], &mut d.u[..n], &mut d.v[..n]];
-    gather(src, dst, order, [&s, &t], cols, &mut rows[..n]);
+    normalise_rows(src, dst, order, [&s, &t], cols, &mut rows[..n]);
     let [w, h] = md.size();
     Some(Loaded {
         sides,
@@ -110,7 +111,7 @@ pub(crate) fn load(
 /// centred moments derived from them accurate for data far from the origin), and its
 /// bounding box.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Moments {
+struct Moments {
     pub p0: [f64; 2],
     /// `Σ (p − p0)`.
     pub s: [f64; 2],
@@ -135,7 +136,7 @@ impl Moments {
 
     /// Add one point.
     #[inline(always)]
-    pub(super) fn add(&mut self, a: &Point2) {
+    fn add(&mut self, a: &Point2) {
         let (dx, dy) = (a.x - self.p0[0], a.y - self.p0[1]);
         self.s[0] += dx;
         self.s[1] += dy;
@@ -174,11 +175,11 @@ impl Moments {
 #[allow(unsafe_code)]
 fn moments(isa: Isa, p: &[Point2]) -> Option<Moments> {
     #[cfg(target_arch = "x86_64")]
-    let m = if isa == Isa::Avx2Fma {
-        // SAFETY: `Isa::Avx2Fma` is only produced after run-time detection of AVX2 and FMA.
-        unsafe { super::simd::point_moments(p) }
-    } else {
-        sse2::moments(p)
+    let m = match isa {
+        // SAFETY: an `Isa::Avx2Fma` holds a token that only `Isa::detect` makes, after
+        // detecting AVX2 and FMA.
+        Isa::Avx2Fma(_) => unsafe { avx2::moments(p) },
+        Isa::Baseline => sse2::moments(p),
     };
     #[cfg(not(target_arch = "x86_64"))]
     let m = moments_portable(p);
@@ -196,9 +197,9 @@ fn moments_portable(p: &[Point2]) -> Moments {
     m
 }
 
-/// The gathering pass of [`load`]: row k of the columns and of `rows` ← input `order`'s
-/// k-th, normalised.
-fn gather(
+/// The second pass of [`load`]: row k of the columns and of `rows` ← input `order`'s k-th,
+/// normalised (a gather from the input, writing the rows in order).
+fn normalise_rows(
     src: &[Point2],
     dst: &[Point2],
     order: Scramble,
@@ -207,14 +208,14 @@ fn gather(
     rows: &mut [[f64; 4]],
 ) {
     #[cfg(target_arch = "x86_64")]
-    sse2::gather(src, dst, order, sim, cols, rows);
+    sse2::normalise_rows(src, dst, order, sim, cols, rows);
     #[cfg(not(target_arch = "x86_64"))]
-    gather_portable(src, dst, order, sim, cols, rows);
+    normalise_rows_portable(src, dst, order, sim, cols, rows);
 }
 
-/// [`gather`] in plain Rust.
+/// [`normalise_rows`] in plain Rust.
 #[cfg(any(test, not(target_arch = "x86_64")))]
-fn gather_portable(
+fn normalise_rows_portable(
     src: &[Point2],
     dst: &[Point2],
     order: Scramble,
@@ -232,7 +233,7 @@ fn gather_portable(
     }
 }
 
-/// The passes of [`load`] with SSE2 (part of x86-64): a point is one register `[x, y]`, so
+/// The passes of [`load`] with SSE2 (part of x86-64, so the baseline path): a point is one register `[x, y]`, so
 /// the moments take 7 instructions a point (LLVM left the portable loop scalar) and the gather
 /// normalises two rows with two subtractions, two multiplications and two unpacks per side.
 #[cfg(target_arch = "x86_64")]
@@ -308,7 +309,7 @@ mod sse2 {
         }
     }
 
-    pub(super) fn gather(
+    pub(super) fn normalise_rows(
         src: &[Point2],
         dst: &[Point2],
         order: Scramble,
@@ -376,6 +377,73 @@ mod sse2 {
             (x[k], y[k], u[k], v[k]) = (a0, a1, e0, e1);
             rows[k] = [a0, a1, e0, e1];
         }
+    }
+}
+
+/// The moments pass of [`load`] with AVX2 + FMA (chosen at run time): two points per register
+/// (`[x0, y0, x1, y1]`), two chains per sum.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx2 {
+    use super::Moments;
+    use crate::robust::isa::avx2::load;
+    use crate::types::Point2;
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_fmadd_pd, _mm256_max_pd, _mm256_min_pd, _mm256_permute_pd,
+        _mm256_set_pd, _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd,
+    };
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn moments(p: &[Point2]) -> Moments {
+        let n = p.len();
+        // SAFETY: a `Point2` is 2 contiguous f64, so `p` is 2n of them.
+        let flat: &[f64] = unsafe { std::slice::from_raw_parts(p.as_ptr().cast::<f64>(), 2 * n) };
+        let p0 = [flat[0], flat[1]];
+        let o = _mm256_set_pd(p0[1], p0[0], p0[1], p0[0]);
+        let zero = _mm256_setzero_pd();
+        let (mut s, mut q, mut c) = ([zero; 2], [zero; 2], [zero; 2]);
+        let (mut lo, mut hi) = ([o; 2], [o; 2]);
+        let body = 2 * (n - n % 4);
+        let mut j = 0;
+        while j < body {
+            for l in 0..2 {
+                let v = load(flat, j + 4 * l);
+                let d = _mm256_sub_pd(v, o);
+                s[l] = _mm256_add_pd(s[l], d);
+                q[l] = _mm256_fmadd_pd(d, d, q[l]);
+                c[l] = _mm256_fmadd_pd(d, _mm256_permute_pd::<0b0101>(d), c[l]);
+                lo[l] = _mm256_min_pd(lo[l], v);
+                hi[l] = _mm256_max_pd(hi[l], v);
+            }
+            j += 8;
+        }
+        let lanes = |a: __m256d| {
+            let mut o = [0.0f64; 4];
+            // SAFETY: `o` holds 4 f64.
+            unsafe { _mm256_storeu_pd(o.as_mut_ptr(), a) };
+            o
+        };
+        let pair = |a: [f64; 4]| [a[0] + a[2], a[1] + a[3]];
+        let (sv, qv, cv) = (
+            pair(lanes(_mm256_add_pd(s[0], s[1]))),
+            pair(lanes(_mm256_add_pd(q[0], q[1]))),
+            pair(lanes(_mm256_add_pd(c[0], c[1]))),
+        );
+        let (l4, h4) = (
+            lanes(_mm256_min_pd(lo[0], lo[1])),
+            lanes(_mm256_max_pd(hi[0], hi[1])),
+        );
+        let mut m = Moments {
+            p0,
+            s: sv,
+            q: [qv[0], cv[0], qv[1]],
+            lo: [l4[0].min(l4[2]), l4[1].min(l4[3])],
+            hi: [h4[0].max(h4[2]), h4[1].max(h4[3])],
+        };
+        for a in &p[body / 2..] {
+            m.add(a);
+        }
+        m
     }
 }
 
@@ -495,8 +563,8 @@ mod tests {
             for p in [&src, &dst] {
                 let b = moments_portable(p);
                 let mut got = vec![sse2::moments(p)];
-                if Isa::detect() == Isa::Avx2Fma {
-                    got.push(moments(Isa::Avx2Fma, p).unwrap());
+                if let isa @ Isa::Avx2Fma(_) = Isa::detect() {
+                    got.push(moments(isa, p).unwrap());
                 }
                 for a in got {
                     assert_eq!((a.p0, a.lo, a.hi), (b.p0, b.lo, b.hi));
@@ -519,8 +587,8 @@ mod tests {
             let mut a = vec![vec![0.0; n]; 4];
             let mut b = a.clone();
             let (mut ra, mut rb) = (vec![[0.0; 4]; n], vec![[1.0; 4]; n]);
-            sse2::gather(&src, &dst, order, [&s, &t], cols(&mut a), &mut ra);
-            gather_portable(&src, &dst, order, [&s, &t], cols(&mut b), &mut rb);
+            sse2::normalise_rows(&src, &dst, order, [&s, &t], cols(&mut a), &mut ra);
+            normalise_rows_portable(&src, &dst, order, [&s, &t], cols(&mut b), &mut rb);
             assert_eq!((a, ra), (b, rb), "n = {n}");
         }
     }

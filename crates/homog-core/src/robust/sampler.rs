@@ -135,7 +135,7 @@ pub(crate) fn draw4(rng: &mut Rng, n: usize) -> [usize; 4] {
 }
 
 impl Sampler for UniformSampler {
-    /// See [`draw4`].
+    /// See `draw4`.
     #[inline(always)]
     fn sample(&mut self, out: &mut [usize; 4]) {
         *out = draw4(&mut self.rng, self.n);

@@ -8,12 +8,12 @@
 /// Draws needed for confidence `confidence` at inlier ratio `w`.
 ///
 /// ```
-/// use homog_core::robust::required_iterations;
-/// assert_eq!(required_iterations(1.0, 0.999, 1.0), 1);
-/// let k = required_iterations(0.5, 0.999, 1.0);
+/// use homog_core::robust::required_draws;
+/// assert_eq!(required_draws(1.0, 0.999, 1.0), 1);
+/// let k = required_draws(0.5, 0.999, 1.0);
 /// assert!((100..=120).contains(&k)); // ln(0.001) / ln(1 − 1/16) ≈ 107
 /// ```
-pub fn required_iterations(w: f64, confidence: f64, acceptance: f64) -> usize {
+pub fn required_draws(w: f64, confidence: f64, acceptance: f64) -> usize {
     let p = (acceptance * w.powi(4)).clamp(0.0, 1.0);
     if p >= 1.0 - 1e-15 {
         return 1;
