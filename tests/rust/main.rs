@@ -17,3 +17,4 @@ mod robot_image;
 mod robust_golden;
 mod scale;
 mod solvers;
+mod workspace_memory;

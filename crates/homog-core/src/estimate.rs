@@ -12,7 +12,7 @@ use crate::normalize::Similarity;
 use crate::robust::{
     hypothesise_and_verify, lmeds_search, load, polish, Isa, LoopConfig, MagsacScorer, MsacScorer,
     PolishSetup, Polished, ProsacSampler, RansacScorer, RobustMethod, RobustOptions, RobustReport,
-    Sampler, Scorer, Scramble, Scratch, SoaData, UniformSampler, Workspace,
+    Sampler, Scorer, Scramble, Scratch, SoaData, UniformSampler, Workspace, KEEP_ROWS,
 };
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 
@@ -51,11 +51,34 @@ pub fn estimate_homography(
         return dup.estimate(src, dst, opts);
     }
     // Buffers are reused across calls on the same thread: fresh N-sized allocations on every
-    // call cost page faults once glibc has returned the heap top to the OS.
-    WORKSPACE.with(|cell| match cell.try_borrow_mut() {
-        Ok(mut ws) => solve(src, dst, opts, &mut ws),
+    // call cost page faults once glibc has returned the heap top to the OS. A call above
+    // `KEEP_ROWS` releases them afterwards (see `Workspace::trim`).
+    let r = WORKSPACE.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut ws) => {
+            let r = solve(src, dst, opts, &mut ws);
+            ws.trim();
+            r
+        }
         Err(_) => solve(src, dst, opts, &mut Workspace::default()),
-    })
+    });
+    HASHES.with(|cell| {
+        if let Ok(mut table) = cell.try_borrow_mut() {
+            if table.capacity() > 2 * KEEP_ROWS {
+                *table = Vec::new();
+            }
+        }
+    });
+    r
+}
+
+/// The bytes this thread's estimator buffers hold (their capacity): the workspace and the
+/// duplicate hash table. For tests of the memory a thread keeps between calls (at most about
+/// `KEEP_ROWS` rows' worth after any call).
+#[doc(hidden)]
+pub fn thread_workspace_bytes() -> usize {
+    let ws = WORKSPACE.with(|cell| cell.try_borrow().map_or(0, |ws| ws.capacity_bytes()));
+    let table = HASHES.with(|cell| cell.try_borrow().map_or(0, |t| t.capacity() * 8));
+    ws + table
 }
 
 /// Repeated correspondences (the same source and destination coordinates, bit for bit, ±0

@@ -73,6 +73,8 @@ pub struct ReadmeDoctests;
 
 pub use error::{Error, Result};
 pub use estimate::estimate_homography;
+#[doc(hidden)]
+pub use estimate::thread_workspace_bytes;
 pub use homography::{
     relative_determinant, Homography, Normalization, H33_RELATIVE_TOLERANCE,
     SINGULAR_RELATIVE_TOLERANCE,

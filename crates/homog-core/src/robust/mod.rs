@@ -64,4 +64,4 @@ pub use report::{Degeneracy, RobustReport, StopReason};
 pub use sampler::{ProsacSampler, Rng, Sampler, UniformSampler, PROSAC_T_N};
 pub use scorer::{MagsacScorer, MsacScorer, RansacScorer, Scorer};
 pub use termination::required_draws;
-pub(crate) use workspace::{Scratch, Workspace};
+pub(crate) use workspace::{Scratch, Workspace, KEEP_ROWS};

@@ -1,11 +1,20 @@
 //! The estimator's workspace: every buffer a call needs, sized for its data and reused by the
 //! next call on the same thread (`estimate.rs` keeps one per thread: fresh N-sized
 //! allocations on every call cost page faults once glibc has returned the heap top to the OS).
+//!
+//! Reuse must not pin memory: the buffers take about 180 bytes a row, so one call on 10⁶
+//! points would keep 180 MB alive on its thread for good. A workspace that has grown beyond
+//! [`KEEP_ROWS`] rows is released after its call ([`Workspace::trim`]); calls up to that size —
+//! every image-matching workload — keep their buffers.
 
 use super::inliers::Inliers;
 use super::isa::Isa;
 use super::kernel::{residuals, SoaData};
 use super::scorer::Scorer;
+
+/// Rows a thread's workspace keeps between calls (about 12 MB of buffers); a call on more
+/// releases them when it returns.
+pub(crate) const KEEP_ROWS: usize = 1 << 16;
 
 /// Every buffer of one estimate.
 #[derive(Default)]
@@ -18,6 +27,42 @@ pub(crate) struct Workspace {
     pub ranked: Vec<usize>,
     /// The loop's, the LO's and the polish's buffers.
     pub scratch: Scratch,
+}
+
+impl Workspace {
+    /// The bytes the buffers hold (their capacity, not their length).
+    pub fn capacity_bytes(&self) -> usize {
+        let f64s = |v: &Vec<f64>| v.capacity() * 8;
+        let inl = |i: &Inliers| {
+            [&i.x, &i.y, &i.u, &i.v, &i.w]
+                .map(f64s)
+                .iter()
+                .sum::<usize>()
+                + i.mask.capacity()
+        };
+        let Workspace {
+            d,
+            row_of,
+            ranked,
+            scratch: s,
+        } = self;
+        [&d.x, &d.y, &d.u, &d.v].map(f64s).iter().sum::<usize>()
+            + (row_of.capacity() + ranked.capacity()) * 8
+            + s.rows.capacity() * 32
+            + f64s(&s.r2)
+            + f64s(&s.r2_alt)
+            + inl(&s.inl)
+            + inl(&s.inl_alt)
+            + s.mask.capacity()
+    }
+
+    /// Release every buffer when they are sized for more than [`KEEP_ROWS`] rows (see the
+    /// module docs).
+    pub fn trim(&mut self) {
+        if self.scratch.rows.capacity() > KEEP_ROWS || self.d.x.capacity() > KEEP_ROWS {
+            *self = Workspace::default();
+        }
+    }
 }
 
 /// Buffers of the loop, the LO and the polish (besides the data).
