@@ -278,9 +278,11 @@ fn row_mask_avx2(r2: &[f64], t2: f64, mask: &mut [u8]) -> usize {
 /// gets the inlier bits, four rows per byte), 4 rows per step by table-driven permutes. The
 /// number of inliers.
 ///
-/// Its memory safety does not depend on the caller: the stores go through raw pointers (a bounds-checked store per lane would cost the compaction its
-/// speed), so the lengths they rely on are checked here with `assert!` — once per call, not
-/// per row — and every store is within them (see the SAFETY comment in the loop).
+/// Its memory safety does not depend on the caller: the stores go through raw pointers (a
+/// bounds-checked store per lane would cost the compaction its speed), so the lengths they
+/// rely on are checked here with `assert!` — real asserts, not `debug_assert!`, since a
+/// release build relies on them, and cheap: once per call, not per row — and every store is
+/// within them (see the SAFETY comment in the loop).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[allow(unsafe_code)]

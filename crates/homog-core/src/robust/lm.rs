@@ -1,5 +1,5 @@
 //! The Levenberg–Marquardt step of the robust polish (`polish.rs`): weighted least squares on the
-//! forward transfer error over compacted points (their weights from the gather: Tukey's
+//! forward transfer error over compacted points (their weights from the compaction: Tukey's
 //! biweight in the robust polish), in the data's normalised frame (a uniform scale of the
 //! pixel error, so the minimiser is the pixel one), with `h33 = 1`. Every sum below carries
 //! the point's weight.

@@ -6,9 +6,9 @@
 //! | piece | file | what it holds |
 //! |---|---|---|
 //! | data | `prepare.rs` | the scrambled row order (a Weyl walk), the Hartley-normalised SoA rows: a moments pass, then one normalising pass (SSE2 and AVX2 beside the portable code) |
-//! | sampler | `sampler.rs` | [`UniformSampler`] (seeded), [`ProsacSampler`] (quality-sorted), the seeded [`Rng`] |
+//! | sampler | `sampler.rs` | `UniformSampler` (seeded), `ProsacSampler` (quality-sorted), the seeded [`Rng`] |
 //! | minimal solver + sample checks | `solvers/minimal.rs` | closed form, collinearity + orientation |
-//! | scorer | `scorer.rs`, `lmeds.rs` | [`RansacScorer`], [`MsacScorer`] (default), [`MagsacScorer`]; [`LmedsScorer`] (median, its own search loop) |
+//! | scorer | `scorer.rs`, `lmeds.rs` | `RansacScorer`, `MsacScorer` (default), `MagsacScorer`; [`LmedsScorer`] (median, its own search loop) |
 //! | verification | `sprt.rs`, `kernel.rs` | SPRT; the scoring kernel with the exact early bail |
 //! | the loop | `driver.rs` | `hypothesise_and_verify`: sample, solve, score, verify, LO, terminate |
 //! | local optimisation | `local_opt.rs` | the weighted DLT refit (normal matrix from moment sums, inverse iteration) of LO and the polish |
@@ -23,6 +23,11 @@
 //!
 //! Kernels are leaves: each takes slices and returns numbers, its AVX2 body beside its
 //! portable twin in the file of its concept.
+//!
+//! The sampler and scorer traits are crate-internal on purpose: a sampler draws row indices
+//! of the loop's scrambled copy of the data and a scorer sees squared residuals in its
+//! Hartley-normalised frame, neither of which a caller sees; the public choice is
+//! [`RobustMethod`], a preset of sampler, scorer and local optimisation.
 //!
 //! **Why the split?** Each piece can be tested and benchmarked alone, a new scorer or sampler
 //! is a new type rather than a fork of the loop, and the loop (`driver.rs`) is monomorphised
@@ -61,7 +66,8 @@ pub use polish::MIN_CONSENSUS;
 pub(crate) use polish::{polish, PolishSetup, Polished};
 pub(crate) use prepare::{load, Scramble};
 pub use report::{Degeneracy, RobustReport, StopReason};
-pub use sampler::{ProsacSampler, Rng, Sampler, UniformSampler, PROSAC_T_N};
-pub use scorer::{MagsacScorer, MsacScorer, RansacScorer, Scorer};
+pub(crate) use sampler::{ProsacSampler, Sampler, UniformSampler};
+pub use sampler::{Rng, PROSAC_T_N};
+pub(crate) use scorer::{MagsacScorer, MsacScorer, RansacScorer, Scorer};
 pub use termination::required_draws;
 pub(crate) use workspace::{Scratch, Workspace, KEEP_ROWS};

@@ -3,7 +3,7 @@
 //! Hartley's normalisation without a square root per point) — built in two passes: one
 //! front to back over the input for each side's moments (which also checks finiteness,
 //! measures the scatter's flatness and the destination's bounding box, and brings the input
-//! into the cache), then one gathering the rows already normalised.
+//! into the cache), then one writing the rows already normalised (`normalise_rows`).
 
 use super::isa::Isa;
 use super::kernel::SoaData;
@@ -46,16 +46,39 @@ impl Scramble {
 
     /// The input index of each row, rows in order.
     pub(crate) fn inputs(self) -> impl Iterator<Item = usize> {
-        let Scramble { n, stride } = self;
-        let mut j = 0usize;
-        (0..n).map(move |_| {
-            let i = j;
-            j += stride;
-            if j >= n {
-                j -= n;
-            }
-            i
-        })
+        let mut walk = self.walk();
+        (0..self.n).map(move |_| walk.step())
+    }
+
+    /// The Weyl walk itself: each step gives the next row's input index (every one below
+    /// `n`, as long as `n > 0`), with no end of its own.
+    pub(crate) fn walk(self) -> Walk {
+        Walk {
+            j: 0,
+            stride: self.stride,
+            n: self.n,
+        }
+    }
+}
+
+/// The walk `j ← (j + stride) mod n` of a [`Scramble`] (`stride ≤ n`, so one subtraction
+/// keeps `j` below `n`).
+pub(crate) struct Walk {
+    j: usize,
+    stride: usize,
+    n: usize,
+}
+
+impl Walk {
+    /// The current index, then one step.
+    #[inline(always)]
+    pub(crate) fn step(&mut self) -> usize {
+        let i = self.j;
+        self.j += self.stride;
+        if self.j >= self.n {
+            self.j -= self.n;
+        }
+        i
     }
 }
 
@@ -94,7 +117,7 @@ pub(crate) fn load(
     for c in [&mut d.x, &mut d.y, &mut d.u, &mut d.v] {
         c.resize(n, 0.0);
     }
-    // One pass for all four columns, writing the rows in order and gathering the (now cached)
+    // One pass for all four columns, writing the rows in order and reading the (now cached)
     // input: faster than reading it front to back and scattering the rows (1.3 against
     // 2.3 µs at N = 1000, measured with the normalisation in passes of its own).
     rows.resize(n, [0.0; 4]);
@@ -233,9 +256,10 @@ fn normalise_rows_portable(
     }
 }
 
-/// The passes of [`load`] with SSE2 (part of x86-64, so the baseline path): a point is one register `[x, y]`, so
-/// the moments take 7 instructions a point (LLVM left the portable loop scalar) and the gather
-/// normalises two rows with two subtractions, two multiplications and two unpacks per side.
+/// The passes of [`load`] with SSE2 (part of x86-64, so the baseline path): a point is one
+/// register `[x, y]`, so the moments take 7 instructions a point (LLVM left the portable loop
+/// scalar) and `normalise_rows` normalises two rows with two subtractions, two
+/// multiplications and two unpacks per side.
 #[cfg(target_arch = "x86_64")]
 #[allow(unsafe_code)]
 mod sse2 {
@@ -335,16 +359,9 @@ mod sse2 {
         let norm = |p: *const Point2, i: usize, c: __m128d, sc: __m128d| unsafe {
             _mm_mul_pd(sc, _mm_sub_pd(_mm_loadu_pd(p.add(i).cast::<f64>()), c))
         };
-        // the Weyl walk `j ← (j + stride) mod n` stays below n (stride ≤ n); no bounds checks
-        let mut j = 0usize;
-        let mut next = || {
-            let i = j;
-            j += stride;
-            if j >= n {
-                j -= n;
-            }
-            i
-        };
+        // the Weyl walk stays below n (stride ≤ n): no bounds checks
+        let mut walk = order.walk();
+        let mut next = || walk.step();
         let (px, py, pu, pv) = (
             x.as_mut_ptr(),
             y.as_mut_ptr(),

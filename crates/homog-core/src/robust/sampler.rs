@@ -1,7 +1,7 @@
 //! Samplers: which four correspondences make the next minimal sample.
 //!
-//! * [`UniformSampler`] — four distinct indices uniformly at random.
-//! * [`ProsacSampler`] — PROSAC (Chum & Matas, "Matching with PROSAC — progressive sample
+//! * `UniformSampler` — four distinct indices uniformly at random.
+//! * `ProsacSampler` — PROSAC (Chum & Matas, "Matching with PROSAC — progressive sample
 //!   consensus", CVPR 2005): data sorted by quality, samples drawn from a growing prefix of the
 //!   best matches, reaching uniform sampling over all N after `T_N` draws.
 //!
@@ -70,29 +70,21 @@ impl Rng {
 }
 
 /// Draws minimal samples of 4 distinct indices.
-pub trait Sampler {
+pub(crate) trait Sampler {
     /// Fill `out` with 4 distinct indices into the data.
     fn sample(&mut self, out: &mut [usize; 4]);
 }
 
 /// Four distinct indices uniformly from `0..n`.
 #[derive(Debug, Clone)]
-pub struct UniformSampler {
+pub(crate) struct UniformSampler {
     rng: Rng,
     n: usize,
 }
 
 impl UniformSampler {
     /// A sampler over `n ≥ 4` data, seeded.
-    ///
-    /// ```
-    /// use homog_core::robust::{Sampler, UniformSampler};
-    /// let mut s = UniformSampler::new(10, 0);
-    /// let mut idx = [0; 4];
-    /// s.sample(&mut idx);
-    /// assert!(idx.iter().all(|&i| i < 10));
-    /// ```
-    pub fn new(n: usize, seed: u64) -> Self {
+    pub(crate) fn new(n: usize, seed: u64) -> Self {
         assert!(n >= 4, "a minimal sample needs 4 data");
         UniformSampler {
             rng: Rng::new(seed),
@@ -144,7 +136,7 @@ impl Sampler for UniformSampler {
 
 /// PROSAC over data sorted by quality (index 0 = best).
 #[derive(Debug, Clone)]
-pub struct ProsacSampler {
+pub(crate) struct ProsacSampler {
     rng: Rng,
     n_total: usize,
     /// Current prefix size.
@@ -159,15 +151,7 @@ pub const PROSAC_T_N: f64 = 200_000.0;
 
 impl ProsacSampler {
     /// A PROSAC sampler over `n ≥ 4` data sorted best first.
-    ///
-    /// ```
-    /// use homog_core::robust::{ProsacSampler, Sampler};
-    /// let mut s = ProsacSampler::new(100, 0);
-    /// let mut idx = [0; 4];
-    /// s.sample(&mut idx);
-    /// assert!(idx.iter().all(|&i| i < 5)); // the first samples come from the best matches
-    /// ```
-    pub fn new(n: usize, seed: u64) -> Self {
+    pub(crate) fn new(n: usize, seed: u64) -> Self {
         assert!(n >= 4, "a minimal sample needs 4 data");
         let m = 4usize;
         // T_m = T_N · Π_{i<m} (m − i) / (N − i)
@@ -210,6 +194,14 @@ impl Sampler for ProsacSampler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn prosac_starts_with_the_best_matches() {
+        let mut s = ProsacSampler::new(100, 0);
+        let mut idx = [0; 4];
+        s.sample(&mut idx);
+        assert!(idx.iter().all(|&i| i < 5), "{idx:?}");
+    }
 
     #[test]
     fn prosac_reaches_all_data() {

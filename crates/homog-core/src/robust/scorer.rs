@@ -1,15 +1,15 @@
 //! Scorers: the cost of one correspondence given its squared forward residual `r²`.
 //! Lower is better; an outlier costs the scorer's maximum. A point is an inlier when `r² < t²`.
 //!
-//! * [`RansacScorer`] — 0 for an inlier, 1 for an outlier (the classic inlier count).
-//! * [`MsacScorer`] — `min(r², t²)` (Torr & Zisserman 2000, truncated quadratic).
-//! * [`MagsacScorer`] — MSAC marginalised over the noise scale σ ∈ (0, t] (the σ-consensus
+//! * `RansacScorer` — 0 for an inlier, 1 for an outlier (the classic inlier count).
+//! * `MsacScorer` — `min(r², t²)` (Torr & Zisserman 2000, truncated quadratic).
+//! * `MagsacScorer` — MSAC marginalised over the noise scale σ ∈ (0, t] (the σ-consensus
 //!   idea of Barath et al., MAGSAC/MAGSAC++, in closed form): with `ρ = r / t`,
 //!   `cost = t² · (2ρ − ρ²)` for `ρ < 1`, `t²` beyond. It needs no hard inlier/outlier
 //!   decision inside the threshold, so the polish weights points by how well they fit.
 
 /// Per-correspondence cost of a squared residual.
-pub trait Scorer: Copy + Send + Sync {
+pub(crate) trait Scorer: Copy + Send + Sync {
     /// Cost of one correspondence with squared residual `r2` (NaN counts as an outlier).
     fn cost(&self, r2: f64) -> f64;
     /// The squared inlier threshold `t²`.
@@ -31,9 +31,9 @@ pub trait Scorer: Copy + Send + Sync {
 
 /// Classic RANSAC: count outliers.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RansacScorer {
+pub(crate) struct RansacScorer {
     /// `t²`.
-    pub threshold_sq: f64,
+    pub(crate) threshold_sq: f64,
 }
 
 impl Scorer for RansacScorer {
@@ -54,9 +54,9 @@ impl Scorer for RansacScorer {
 
 /// MSAC truncated quadratic.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MsacScorer {
+pub(crate) struct MsacScorer {
     /// `t²`.
-    pub threshold_sq: f64,
+    pub(crate) threshold_sq: f64,
 }
 
 impl Scorer for MsacScorer {
@@ -78,9 +78,9 @@ impl Scorer for MsacScorer {
 
 /// σ-marginalised MSAC (MAGSAC-style), see the module docs.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MagsacScorer {
+pub(crate) struct MagsacScorer {
     /// `t²` (t = σ_max).
-    pub threshold_sq: f64,
+    pub(crate) threshold_sq: f64,
 }
 
 impl Scorer for MagsacScorer {
