@@ -7,13 +7,15 @@
 //!
 //! The stored outputs are in `tests/data/robust_golden/`: `core.txt` (ransac, msac,
 //! lo-ransac, lmeds) and `magsac.txt` (magsac alone, so that a deliberate change of the
-//! MAGSAC scorer regenerates only that file). Regenerate with the ignored tests below, e.g.
-//! `cargo test --test integration robust_golden::regenerate_magsac -- --ignored`
-//! (see `tests/data/README.md`).
+//! MAGSAC scorer regenerates only that file), each also as `*_baseline.txt` for the portable
+//! kernels, which are checked in a child process with `HOMOG_FORCE_BASELINE=1`. Regenerate
+//! with the ignored tests below, e.g.
+//! `cargo test --test integration robust_golden::regenerate_magsac -- --ignored` and the same
+//! with `HOMOG_FORCE_BASELINE=1` (see `tests/data/README.md`).
 
 use std::fmt::Write as _;
 
-use homog_core::robust::Rng;
+use homog_core::robust::{Isa, Rng};
 use homog_core::synth::Problem;
 use homog_core::{estimate_homography, Point2, RobustMethod, RobustOptions};
 
@@ -212,8 +214,17 @@ fn run(c: &Case) -> String {
     line
 }
 
+/// The stored outputs of `name` (`"core"`, `"magsac"`) for the kernels this process runs:
+/// `NAME.txt` for the AVX2 + FMA path, `NAME_baseline.txt` for the portable one (their last
+/// bits differ: the AVX2 path fuses multiply-adds).
 fn file(name: &str) -> std::path::PathBuf {
-    data_dir().join("robust_golden").join(name)
+    let suffix = match Isa::detect() {
+        Isa::Baseline => "_baseline",
+        Isa::Avx2Fma(_) => "",
+    };
+    data_dir()
+        .join("robust_golden")
+        .join(format!("{name}{suffix}.txt"))
 }
 
 const CORE: [RobustMethod; 4] = [
@@ -225,7 +236,8 @@ const CORE: [RobustMethod; 4] = [
 const MAGSAC: [RobustMethod; 1] = [RobustMethod::Magsac];
 
 fn check(name: &str, methods: &[RobustMethod]) {
-    let stored = std::fs::read_to_string(file(name)).unwrap();
+    let path = file(name);
+    let stored = std::fs::read_to_string(&path).unwrap();
     let stored: Vec<&str> = stored.lines().collect();
     let cases = cases(methods);
     assert_eq!(stored.len(), cases.len(), "{name}: the case list changed");
@@ -238,7 +250,8 @@ fn check(name: &str, methods: &[RobustMethod]) {
     }
     assert!(
         failed.is_empty(),
-        "{name}: {} of {} cases differ:\n{}",
+        "{}: {} of {} cases differ:\n{}",
+        path.display(),
         failed.len(),
         cases.len(),
         failed.join("\n")
@@ -253,24 +266,46 @@ fn regenerate(name: &str, methods: &[RobustMethod]) {
 
 #[test]
 fn ransac_msac_lo_ransac_and_lmeds_are_bit_identical_to_the_stored_outputs() {
-    check("core.txt", &CORE);
+    check("core", &CORE);
 }
 
 #[test]
 fn magsac_is_bit_identical_to_the_stored_outputs() {
-    check("magsac.txt", &MAGSAC);
+    check("magsac", &MAGSAC);
 }
 
-/// Writes `core.txt` from the current code.
+/// Both tests above again in a child process forced onto the portable kernels
+/// (`HOMOG_FORCE_BASELINE=1`), against the `_baseline` files: on an AVX2 machine this is the
+/// only run of the portable path.
 #[test]
-#[ignore = "writes tests/data/robust_golden/core.txt"]
+fn the_portable_path_is_bit_identical_too() {
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "robust_golden::",
+            "--skip",
+            "robust_golden::the_portable_path",
+            "--test-threads=2",
+        ])
+        .env("HOMOG_FORCE_BASELINE", "1")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("test result: ok. 2 passed"), "{text}");
+}
+
+/// Writes `core.txt` (or, with `HOMOG_FORCE_BASELINE=1`, `core_baseline.txt`) from the
+/// current code.
+#[test]
+#[ignore = "writes tests/data/robust_golden/core*.txt"]
 fn regenerate_core() {
-    regenerate("core.txt", &CORE);
+    regenerate("core", &CORE);
 }
 
-/// Writes `magsac.txt` from the current code.
+/// Writes `magsac.txt` (or, with `HOMOG_FORCE_BASELINE=1`, `magsac_baseline.txt`) from the
+/// current code.
 #[test]
-#[ignore = "writes tests/data/robust_golden/magsac.txt"]
+#[ignore = "writes tests/data/robust_golden/magsac*.txt"]
 fn regenerate_magsac() {
-    regenerate("magsac.txt", &MAGSAC);
+    regenerate("magsac", &MAGSAC);
 }
