@@ -191,7 +191,7 @@ fn prepare(
     d: &mut SoaData,
     rows: &mut Vec<[f64; 4]>,
 ) -> Result<(Similarity, Similarity, [f64; 2])> {
-    let Some(loaded) = load(src, dst, order, d, rows) else {
+    let Some(loaded) = load(Isa::detect(), src, dst, order, d, rows) else {
         check_finite_points(src, "src")?;
         check_finite_points(dst, "dst")?;
         return Err(Error::InvalidInput {

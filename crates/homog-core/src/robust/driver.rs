@@ -365,7 +365,7 @@ mod tests {
         let n = src.len();
         let isa = Isa::detect();
         let (mut d, mut scratch) = (SoaData::default(), Scratch::default());
-        let loaded = load(&src, &dst, Scramble::new(n), &mut d, &mut scratch.rows).unwrap();
+        let loaded = load(isa, &src, &dst, Scramble::new(n), &mut d, &mut scratch.rows).unwrap();
         scratch.resize(&d);
         let t = 3.0 * loaded.sides[1].unwrap().0.scale;
         let scorer = MsacScorer {

@@ -5,6 +5,7 @@
 //! measures the scatter's flatness and the destination's bounding box, and brings the input
 //! into the cache), then one writing the rows already normalised (`normalise_rows`).
 
+use super::isa::Isa;
 use super::kernel::SoaData;
 use crate::normalize::Similarity;
 use crate::types::Point2;
@@ -43,19 +44,41 @@ impl Scramble {
         Scramble { n, stride }
     }
 
-    /// The input index of each row, rows in order: the walk `j ← (j + stride) mod n`
-    /// (`stride ≤ n`, so one subtraction keeps `j` below `n`).
+    /// The input index of each row, rows in order.
     pub(crate) fn inputs(self) -> impl Iterator<Item = usize> {
-        let Scramble { n, stride } = self;
-        let mut j = 0usize;
-        (0..n).map(move |_| {
-            let i = j;
-            j += stride;
-            if j >= n {
-                j -= n;
-            }
-            i
-        })
+        let mut walk = self.walk();
+        (0..self.n).map(move |_| walk.step())
+    }
+
+    /// The Weyl walk itself: each step gives the next row's input index (every one below
+    /// `n`, as long as `n > 0`), with no end of its own.
+    pub(crate) fn walk(self) -> Walk {
+        Walk {
+            j: 0,
+            stride: self.stride,
+            n: self.n,
+        }
+    }
+}
+
+/// The walk `j ← (j + stride) mod n` of a [`Scramble`] (`stride ≤ n`, so one subtraction
+/// keeps `j` below `n`).
+pub(crate) struct Walk {
+    j: usize,
+    stride: usize,
+    n: usize,
+}
+
+impl Walk {
+    /// The current index, then one step.
+    #[inline(always)]
+    pub(crate) fn step(&mut self) -> usize {
+        let i = self.j;
+        self.j += self.stride;
+        if self.j >= self.n {
+            self.j -= self.n;
+        }
+        i
     }
 }
 
@@ -75,6 +98,7 @@ pub(crate) struct Loaded {
 /// cache line per point); neither is written when a side's points all coincide. `None` when
 /// a coordinate — or a sum of them — is not finite (the caller then finds and reports it).
 pub(crate) fn load(
+    isa: Isa,
     src: &[Point2],
     dst: &[Point2],
     order: Scramble,
@@ -82,7 +106,7 @@ pub(crate) fn load(
     rows: &mut Vec<[f64; 4]>,
 ) -> Option<Loaded> {
     let n = src.len();
-    let (ms, md) = (moments(src)?, moments(dst)?);
+    let (ms, md) = (moments(isa, src)?, moments(isa, dst)?);
     let sides = [ms.side(n), md.side(n)];
     let [Some((s, _)), Some((t, _))] = sides else {
         return Some(Loaded {
@@ -122,6 +146,7 @@ struct Moments {
 
 impl Moments {
     /// No points yet, about `p0`.
+    #[cfg(any(test, not(target_arch = "x86_64")))]
     fn about(p0: [f64; 2]) -> Self {
         Moments {
             p0,
@@ -170,35 +195,50 @@ impl Moments {
 }
 
 /// [`Moments`] of a non-empty point set, read front to back; `None` when a sum is not finite.
-/// Two chains of each sum, even and odd points, added at the end: the adds are
-/// latency-bound, and two independent chains halve the pass.
-fn moments(p: &[Point2]) -> Option<Moments> {
-    let about = [p[0].x, p[0].y];
-    let mut m = [Moments::about(about), Moments::about(about)];
-    let pairs = p.chunks_exact(2);
-    let tail = pairs.remainder();
-    for pair in pairs {
-        m[0].add(&pair[0]);
-        m[1].add(&pair[1]);
-    }
-    if let [a] = tail {
-        m[0].add(a);
-    }
-    let [a, b] = m;
-    let m = Moments {
-        p0: about,
-        s: [a.s[0] + b.s[0], a.s[1] + b.s[1]],
-        q: [a.q[0] + b.q[0], a.q[1] + b.q[1], a.q[2] + b.q[2]],
-        lo: [a.lo[0].min(b.lo[0]), a.lo[1].min(b.lo[1])],
-        hi: [a.hi[0].max(b.hi[0]), a.hi[1].max(b.hi[1])],
+#[allow(unsafe_code)]
+fn moments(isa: Isa, p: &[Point2]) -> Option<Moments> {
+    #[cfg(target_arch = "x86_64")]
+    let m = match isa {
+        // SAFETY: an `Isa::Avx2Fma` holds a token that only `Isa::detect` makes, after
+        // detecting AVX2 and FMA.
+        Isa::Avx2Fma(_) => unsafe { avx2::moments(p) },
+        Isa::Baseline => sse2::moments(p),
     };
+    #[cfg(not(target_arch = "x86_64"))]
+    let m = moments_portable(p);
     let finite = m.s.iter().chain(&m.q).all(|v| v.is_finite());
     finite.then_some(m)
+}
+
+/// [`moments`] in plain Rust (the reference for the SSE2 version, and other architectures').
+#[cfg(any(test, not(target_arch = "x86_64")))]
+fn moments_portable(p: &[Point2]) -> Moments {
+    let mut m = Moments::about([p[0].x, p[0].y]);
+    for a in p {
+        m.add(a);
+    }
+    m
 }
 
 /// The second pass of [`load`]: row k of the columns and of `rows` ← input `order`'s k-th,
 /// normalised (a gather from the input, writing the rows in order).
 fn normalise_rows(
+    src: &[Point2],
+    dst: &[Point2],
+    order: Scramble,
+    sim: [&Similarity; 2],
+    cols: [&mut [f64]; 4],
+    rows: &mut [[f64; 4]],
+) {
+    #[cfg(target_arch = "x86_64")]
+    sse2::normalise_rows(src, dst, order, sim, cols, rows);
+    #[cfg(not(target_arch = "x86_64"))]
+    normalise_rows_portable(src, dst, order, sim, cols, rows);
+}
+
+/// [`normalise_rows`] in plain Rust.
+#[cfg(any(test, not(target_arch = "x86_64")))]
+fn normalise_rows_portable(
     src: &[Point2],
     dst: &[Point2],
     order: Scramble,
@@ -213,6 +253,214 @@ fn normalise_rows(
         u[k] = t.scale * (q.x - t.centre.x);
         v[k] = t.scale * (q.y - t.centre.y);
         rows[k] = [x[k], y[k], u[k], v[k]];
+    }
+}
+
+/// The passes of [`load`] with SSE2 (part of x86-64, so the baseline path): a point is one
+/// register `[x, y]`, so the moments take 7 instructions a point (LLVM left the portable loop
+/// scalar) and `normalise_rows` normalises two rows with two subtractions, two
+/// multiplications and two unpacks per side.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod sse2 {
+    use super::{Moments, Scramble};
+    use crate::normalize::Similarity;
+    use crate::types::Point2;
+    use std::arch::x86_64::{
+        __m128d, _mm_add_pd, _mm_loadu_pd, _mm_max_pd, _mm_min_pd, _mm_mul_pd, _mm_set1_pd,
+        _mm_set_pd, _mm_setzero_pd, _mm_shuffle_pd, _mm_storeu_pd, _mm_sub_pd, _mm_unpackhi_pd,
+        _mm_unpacklo_pd,
+    };
+
+    /// `[p.x, p.y]`.
+    #[inline(always)]
+    fn load(p: &Point2) -> __m128d {
+        let c: &[f64] = p.coords.as_slice();
+        // SAFETY: `c` holds the point's 2 f64; SSE2 is part of x86-64.
+        unsafe { _mm_loadu_pd(c.as_ptr()) }
+    }
+
+    /// Both lanes of `a`.
+    #[inline(always)]
+    fn lanes(a: __m128d) -> [f64; 2] {
+        let mut o = [0.0f64; 2];
+        // SAFETY: `o` holds 2 f64.
+        unsafe { _mm_storeu_pd(o.as_mut_ptr(), a) };
+        o
+    }
+
+    pub(super) fn moments(p: &[Point2]) -> Moments {
+        let o = load(&p[0]);
+        // SAFETY (every intrinsic below): SSE2 is part of x86-64; no memory is accessed.
+        let zero = unsafe { _mm_setzero_pd() };
+        // two chains of each sum (even and odd points): the adds are latency-bound
+        let (mut s, mut q, mut c) = ([zero; 2], [zero; 2], [zero; 2]);
+        let (mut lo, mut hi) = ([o; 2], [o; 2]);
+        let mut add = |l: usize, a: &Point2| unsafe {
+            let v = load(a);
+            let d = _mm_sub_pd(v, o);
+            s[l] = _mm_add_pd(s[l], d);
+            q[l] = _mm_add_pd(q[l], _mm_mul_pd(d, d));
+            c[l] = _mm_add_pd(c[l], _mm_mul_pd(d, _mm_shuffle_pd::<1>(d, d)));
+            lo[l] = _mm_min_pd(lo[l], v);
+            hi[l] = _mm_max_pd(hi[l], v);
+        };
+        let pairs = p.chunks_exact(2);
+        let tail = pairs.remainder();
+        for pair in pairs {
+            add(0, &pair[0]);
+            add(1, &pair[1]);
+        }
+        if let [a] = tail {
+            add(0, a);
+        }
+        // SAFETY: as above.
+        let (s, q, c, lo, hi) = unsafe {
+            (
+                lanes(_mm_add_pd(s[0], s[1])),
+                lanes(_mm_add_pd(q[0], q[1])),
+                lanes(_mm_add_pd(c[0], c[1])),
+                lanes(_mm_min_pd(lo[0], lo[1])),
+                lanes(_mm_max_pd(hi[0], hi[1])),
+            )
+        };
+        Moments {
+            p0: lanes(o),
+            s,
+            q: [q[0], c[0], q[1]],
+            lo,
+            hi,
+        }
+    }
+
+    pub(super) fn normalise_rows(
+        src: &[Point2],
+        dst: &[Point2],
+        order: Scramble,
+        [s, t]: [&Similarity; 2],
+        [x, y, u, v]: [&mut [f64]; 4],
+        rows: &mut [[f64; 4]],
+    ) {
+        let Scramble { n, stride } = order;
+        assert!(src.len() == n && dst.len() == n && stride <= n.max(1));
+        assert!([x.len(), y.len(), u.len(), v.len(), rows.len()] == [n; 5]);
+        let (ps, pd) = (src.as_ptr(), dst.as_ptr());
+        // SAFETY (every intrinsic below): SSE2 is part of x86-64; memory is accessed only
+        // through the pointers below.
+        let (cs, ss, ct, st) = unsafe {
+            (
+                _mm_set_pd(s.centre.y, s.centre.x),
+                _mm_set1_pd(s.scale),
+                _mm_set_pd(t.centre.y, t.centre.x),
+                _mm_set1_pd(t.scale),
+            )
+        };
+        // SAFETY: `i < n` (below), and a `Point2` is 2 contiguous f64.
+        let norm = |p: *const Point2, i: usize, c: __m128d, sc: __m128d| unsafe {
+            _mm_mul_pd(sc, _mm_sub_pd(_mm_loadu_pd(p.add(i).cast::<f64>()), c))
+        };
+        // the Weyl walk stays below n (stride ≤ n): no bounds checks
+        let mut walk = order.walk();
+        let mut next = || walk.step();
+        let (px, py, pu, pv) = (
+            x.as_mut_ptr(),
+            y.as_mut_ptr(),
+            u.as_mut_ptr(),
+            v.as_mut_ptr(),
+        );
+        let pr = rows.as_mut_ptr().cast::<f64>();
+        let mut k = 0;
+        while k + 2 <= n {
+            let (i1, i2) = (next(), next());
+            let (a, b) = (norm(ps, i1, cs, ss), norm(ps, i2, cs, ss));
+            let (e, f) = (norm(pd, i1, ct, st), norm(pd, i2, ct, st));
+            // SAFETY: `k + 2 ≤ n`, the columns' length.
+            unsafe {
+                _mm_storeu_pd(px.add(k), _mm_unpacklo_pd(a, b));
+                _mm_storeu_pd(py.add(k), _mm_unpackhi_pd(a, b));
+                _mm_storeu_pd(pu.add(k), _mm_unpacklo_pd(e, f));
+                _mm_storeu_pd(pv.add(k), _mm_unpackhi_pd(e, f));
+                // `rows[k]` = [a, e], `rows[k + 1]` = [b, f]
+                _mm_storeu_pd(pr.add(4 * k), a);
+                _mm_storeu_pd(pr.add(4 * k + 2), e);
+                _mm_storeu_pd(pr.add(4 * k + 4), b);
+                _mm_storeu_pd(pr.add(4 * k + 6), f);
+            }
+            k += 2;
+        }
+        if k < n {
+            let i = next();
+            let ([a0, a1], [e0, e1]) = (lanes(norm(ps, i, cs, ss)), lanes(norm(pd, i, ct, st)));
+            (x[k], y[k], u[k], v[k]) = (a0, a1, e0, e1);
+            rows[k] = [a0, a1, e0, e1];
+        }
+    }
+}
+
+/// The moments pass of [`load`] with AVX2 + FMA (chosen at run time): two points per register
+/// (`[x0, y0, x1, y1]`), two chains per sum.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx2 {
+    use super::Moments;
+    use crate::robust::isa::avx2::load;
+    use crate::types::Point2;
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_fmadd_pd, _mm256_max_pd, _mm256_min_pd, _mm256_permute_pd,
+        _mm256_set_pd, _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd,
+    };
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn moments(p: &[Point2]) -> Moments {
+        let n = p.len();
+        // SAFETY: a `Point2` is 2 contiguous f64, so `p` is 2n of them.
+        let flat: &[f64] = unsafe { std::slice::from_raw_parts(p.as_ptr().cast::<f64>(), 2 * n) };
+        let p0 = [flat[0], flat[1]];
+        let o = _mm256_set_pd(p0[1], p0[0], p0[1], p0[0]);
+        let zero = _mm256_setzero_pd();
+        let (mut s, mut q, mut c) = ([zero; 2], [zero; 2], [zero; 2]);
+        let (mut lo, mut hi) = ([o; 2], [o; 2]);
+        let body = 2 * (n - n % 4);
+        let mut j = 0;
+        while j < body {
+            for l in 0..2 {
+                let v = load(flat, j + 4 * l);
+                let d = _mm256_sub_pd(v, o);
+                s[l] = _mm256_add_pd(s[l], d);
+                q[l] = _mm256_fmadd_pd(d, d, q[l]);
+                c[l] = _mm256_fmadd_pd(d, _mm256_permute_pd::<0b0101>(d), c[l]);
+                lo[l] = _mm256_min_pd(lo[l], v);
+                hi[l] = _mm256_max_pd(hi[l], v);
+            }
+            j += 8;
+        }
+        let lanes = |a: __m256d| {
+            let mut o = [0.0f64; 4];
+            // SAFETY: `o` holds 4 f64.
+            unsafe { _mm256_storeu_pd(o.as_mut_ptr(), a) };
+            o
+        };
+        let pair = |a: [f64; 4]| [a[0] + a[2], a[1] + a[3]];
+        let (sv, qv, cv) = (
+            pair(lanes(_mm256_add_pd(s[0], s[1]))),
+            pair(lanes(_mm256_add_pd(q[0], q[1]))),
+            pair(lanes(_mm256_add_pd(c[0], c[1]))),
+        );
+        let (l4, h4) = (
+            lanes(_mm256_min_pd(lo[0], lo[1])),
+            lanes(_mm256_max_pd(hi[0], hi[1])),
+        );
+        let mut m = Moments {
+            p0,
+            s: sv,
+            q: [qv[0], cv[0], qv[1]],
+            lo: [l4[0].min(l4[2]), l4[1].min(l4[3])],
+            hi: [h4[0].max(h4[2]), h4[1].max(h4[3])],
+        };
+        for a in &p[body / 2..] {
+            m.add(a);
+        }
+        m
     }
 }
 
@@ -257,7 +505,7 @@ mod tests {
             {
                 let mut d = SoaData::default();
                 let mut rows = Vec::new();
-                let loaded = load(&src, &dst, order, &mut d, &mut rows).unwrap();
+                let loaded = load(Isa::detect(), &src, &dst, order, &mut d, &mut rows).unwrap();
                 let [s, t] = loaded.sides;
                 let (s, t) = (s.unwrap(), t.unwrap());
                 // the destination's bounding box, normalised
@@ -296,12 +544,12 @@ mod tests {
         let mut bad = good.clone();
         bad[3].y = f64::NAN;
         let mut d = SoaData::default();
-        assert!(load(&good, &bad, order, &mut d, &mut Vec::new()).is_none());
+        assert!(load(Isa::detect(), &good, &bad, order, &mut d, &mut Vec::new()).is_none());
         // differences (and sums) overflow; the same huge point six times merely coincides
         let huge = pts(6, |i| (if i % 2 == 0 { 1e308 } else { -1e308 }, 1.0));
-        assert!(load(&huge, &good, order, &mut d, &mut Vec::new()).is_none());
+        assert!(load(Isa::detect(), &huge, &good, order, &mut d, &mut Vec::new()).is_none());
         let same = pts(6, |_| (5.0, 5.0));
-        let [s, t] = load(&same, &good, order, &mut d, &mut Vec::new())
+        let [s, t] = load(Isa::detect(), &same, &good, order, &mut d, &mut Vec::new())
             .unwrap()
             .sides;
         assert!(s.is_none() && t.is_some());
@@ -310,10 +558,55 @@ mod tests {
                 let mut bad = good.clone();
                 bad[k].x = f64::INFINITY;
                 assert!(
-                    load(&good, &bad, order, &mut d, &mut Vec::new()).is_none(),
+                    load(Isa::detect(), &good, &bad, order, &mut d, &mut Vec::new()).is_none(),
                     "inf at {k}"
                 );
             }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn simd_passes_match_the_portable_ones() {
+        fn cols(c: &mut [Vec<f64>]) -> [&mut [f64]; 4] {
+            let [x, y, u, v] = c else { unreachable!() };
+            [x, y, u, v]
+        }
+        for n in [1usize, 2, 3, 4, 5, 200, 1001] {
+            let src = pts(n, |i| {
+                ((i * 37 % 641) as f64 - 300.0, (i * 91 % 479) as f64 + 0.25)
+            });
+            let dst = pts(n, |i| (3.0 * i as f64 - 7.0, (i * i % 97) as f64));
+            for p in [&src, &dst] {
+                let b = moments_portable(p);
+                let mut got = vec![sse2::moments(p)];
+                if let isa @ Isa::Avx2Fma(_) = Isa::detect() {
+                    got.push(moments(isa, p).unwrap());
+                }
+                for a in got {
+                    assert_eq!((a.p0, a.lo, a.hi), (b.p0, b.lo, b.hi));
+                    for (u, v) in a.s.iter().chain(&a.q).zip(b.s.iter().chain(&b.q)) {
+                        assert!((u - v).abs() <= 1e-12 * v.abs().max(1.0), "{u} {v}");
+                    }
+                }
+            }
+            let (s, t) = (
+                Similarity {
+                    scale: 0.01,
+                    centre: Point2::new(3.0, -2.0),
+                },
+                Similarity {
+                    scale: 0.02,
+                    centre: Point2::new(-1.0, 5.0),
+                },
+            );
+            let order = Scramble::new(n);
+            let mut a = vec![vec![0.0; n]; 4];
+            let mut b = a.clone();
+            let (mut ra, mut rb) = (vec![[0.0; 4]; n], vec![[1.0; 4]; n]);
+            sse2::normalise_rows(&src, &dst, order, [&s, &t], cols(&mut a), &mut ra);
+            normalise_rows_portable(&src, &dst, order, [&s, &t], cols(&mut b), &mut rb);
+            assert_eq!((a, ra), (b, rb), "n = {n}");
         }
     }
 }
