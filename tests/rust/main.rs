@@ -23,3 +23,4 @@ mod robot_image;
 mod robust_golden;
 mod scale;
 mod solvers;
+mod workspace_memory;

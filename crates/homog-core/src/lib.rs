@@ -51,10 +51,6 @@ mod normalize;
 pub mod pitch;
 mod refine;
 pub mod robot;
-// `robust/` is being restructured in parallel (issue 16): the no-panic lints are applied there
-// after that merge (one `expect` in driver.rs, one `unreachable!` in prepare.rs remain); remove
-// this `allow` then.
-#[allow(clippy::expect_used, clippy::unreachable)]
 pub mod robust;
 pub mod solvers;
 #[cfg(feature = "synth")]
@@ -76,14 +72,18 @@ pub use nalgebra;
 pub struct ReadmeDoctests;
 
 pub use error::{Error, Result};
-pub use estimate::{estimate_homography, MIN_CONSENSUS};
+pub use estimate::estimate_homography;
+#[doc(hidden)]
+pub use estimate::thread_workspace_bytes;
 pub use homography::{
     relative_determinant, Homography, Normalization, H33_RELATIVE_TOLERANCE,
     SINGULAR_RELATIVE_TOLERANCE,
 };
 pub use normalize::Similarity;
 pub use refine::{refine_homography, Loss, Matrix9, RefineOptions, Refinement, Residual};
-pub use robust::{Degeneracy, RobustMethod, RobustOptions, RobustReport, StopReason};
+pub use robust::{
+    Degeneracy, RobustMethod, RobustOptions, RobustReport, StopReason, MIN_CONSENSUS,
+};
 pub use solvers::{
     homography_4pt, homography_dlt, homography_dlt_with, homography_gauss_jordan, solve_4pt,
     DltBackend, SampleRejection, SeedSolution,
