@@ -12,6 +12,16 @@ use crate::robust::{
     RansacScorer, RobustMethod, RobustOptions, RobustReport, Sampler, Scorer, Scramble, SoaData,
     UniformSampler, POLISH_MAX_ROUNDS,
 };
+// σ-consensus++:
+use crate::robust::{sigma_irls, SigmaConsensusScorer};
+
+/// TEMPORARY experiment switch (removed before merge).
+fn exp_bits() -> u32 {
+    std::env::var("HOMOG_SIGMA_EXP")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0)
+}
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 
 /// Minimum consensus: a model needs `min(N, max(MIN_CONSENSUS, 4 + k))` inliers, where `k` is
@@ -296,10 +306,14 @@ fn solve(
     };
     match opts.method {
         RobustMethod::Ransac => run.finish(RansacScorer { threshold_sq: t2 }, scratch),
+        RobustMethod::LoRansac if exp_bits() & 4 != 0 => {
+            run.finish(SigmaConsensusScorer::new(t2), scratch)
+        }
         RobustMethod::Msac | RobustMethod::LoRansac => {
             run.finish(MsacScorer { threshold_sq: t2 }, scratch)
         }
-        RobustMethod::Magsac => run.finish(MagsacScorer { threshold_sq: t2 }, scratch),
+        // σ-consensus++: MAGSAC++ quality in the loop, σ-weighted IRLS in LO and polish
+        RobustMethod::Magsac => run.finish(SigmaConsensusScorer::new(t2), scratch),
         RobustMethod::Lmeds => run.finish_lmeds(scratch),
     }
 }
@@ -421,11 +435,23 @@ impl Run<'_> {
         // the normal matrix of the final inlier set, when the last refit was fitted on it
         let mut normal = res.settled;
         // a model the LO settled is the refit of its own inliers already: no polish round
-        let rounds = if normal.is_some() {
+        let mut rounds = if normal.is_some() {
             0
         } else {
             POLISH_MAX_ROUNDS
         };
+        let bits = exp_bits();
+        // σ-consensus++: the default's polish = σ-consensus++ IRLS from the loop's model
+        if (bits & 1 != 0 && opts.method == RobustMethod::LoRansac) || opts.method == RobustMethod::Magsac {
+            let sc = SigmaConsensusScorer::new(scorer.threshold_sq());
+            scratch.eval(isa, &hn, d);
+            let (cost, _, k) = cost_of(&scratch.r2, sc);
+            let (h2, _, _) = sigma_irls(isa, d, sc, scratch, hn, cost, k);
+            hn = h2;
+            scratch.inl.gather(isa, d, &scratch.r2, scorer);
+            normal = None;
+            rounds = 0;
+        }
         for _ in 0..rounds {
             let Some(r) = refit(isa, &scratch.inl, &hn) else {
                 break;
@@ -478,8 +504,15 @@ impl Run<'_> {
             let tukey = MagsacScorer {
                 threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
             };
-            scratch.inl_alt.gather(isa, d, &scratch.r2, tukey);
-            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS) {
+            // σ-consensus++: the MAGSAC++ polish's LM weighs the points by their σ-weights
+            if opts.method == RobustMethod::Magsac || bits & 2 != 0 {
+                let sc = SigmaConsensusScorer::new(scorer.threshold_sq());
+                scratch.inl_alt.gather(isa, d, &scratch.r2, sc);
+            } else {
+                scratch.inl_alt.gather(isa, d, &scratch.r2, tukey);
+            }
+            let lm_its = if bits & 8 != 0 { 3 } else { POLISH_LM_ITERATIONS };
+            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, lm_its) {
                 // keep the polished model unless it loses more than 1 % of the inliers (points
                 // at the threshold come and go)
                 let count = scratch.inl.len;

@@ -29,6 +29,8 @@ mod prepare;
 mod report;
 mod sampler;
 mod scorer;
+// σ-consensus++: the MAGSAC++ weights, quality and IRLS
+mod sigma_consensus;
 mod simd;
 mod sprt;
 mod termination;
@@ -50,4 +52,10 @@ pub(crate) use prepare::{load, Scramble};
 pub use report::{Degeneracy, RobustReport, StopReason};
 pub use sampler::{ProsacSampler, Rng, Sampler, UniformSampler, PROSAC_T_N};
 pub use scorer::{MagsacScorer, MsacScorer, RansacScorer, Scorer};
+// σ-consensus++:
+pub(crate) use sigma_consensus::irls as sigma_irls;
+pub use sigma_consensus::{
+    loss as sigma_loss, weight as sigma_weight, SigmaConsensusScorer, DOF as SIGMA_DOF,
+    IRLS_ROUNDS as SIGMA_IRLS_ROUNDS, SIGMA_QUANTILE,
+};
 pub use termination::required_iterations;
