@@ -14,14 +14,6 @@ use crate::robust::{
 };
 // σ-consensus++:
 use crate::robust::{sigma_irls, SigmaConsensusScorer};
-
-/// TEMPORARY experiment switch (removed before merge).
-fn exp_bits() -> u32 {
-    std::env::var("HOMOG_SIGMA_EXP")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0)
-}
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 
 /// Minimum consensus: a model needs `min(N, max(MIN_CONSENSUS, 4 + k))` inliers, where `k` is
@@ -43,6 +35,14 @@ const LM_WIDTH: f64 = 2.0;
 /// step changes no homogr pair by more than 0.01 px nor the synthetic e_gt, while costing a
 /// pass over the inliers.
 const POLISH_LM_ITERATIONS: usize = 1;
+
+// σ-consensus++:
+/// The σ-consensus++ polish of [`RobustMethod::Magsac`] (IRLS, then the LM) weighs the points
+/// within this many thresholds, i.e. `σ_max = SIGMA_POLISH_BAND · threshold / k`: on
+/// homogr_sift the band of 2 thresholds gave the lowest median error among 1, 1.5, 2 and 2.5
+/// (a band of 1 makes the weights fall off within 0.8 px and lets the points nearest the model
+/// decide it; the loop's scorer keeps the band of 1 so that inliers are still `r < threshold`).
+const SIGMA_POLISH_BAND: f64 = 2.0;
 
 /// Robustly estimate `H` with `x_dst ~ H · x_src` from correspondences with outliers.
 ///
@@ -306,9 +306,6 @@ fn solve(
     };
     match opts.method {
         RobustMethod::Ransac => run.finish(RansacScorer { threshold_sq: t2 }, scratch),
-        RobustMethod::LoRansac if exp_bits() & 4 != 0 => {
-            run.finish(SigmaConsensusScorer::new(t2), scratch)
-        }
         RobustMethod::Msac | RobustMethod::LoRansac => {
             run.finish(MsacScorer { threshold_sq: t2 }, scratch)
         }
@@ -440,10 +437,11 @@ impl Run<'_> {
         } else {
             POLISH_MAX_ROUNDS
         };
-        let bits = exp_bits();
-        // σ-consensus++: the default's polish = σ-consensus++ IRLS from the loop's model
-        if (bits & 1 != 0 && opts.method == RobustMethod::LoRansac) || opts.method == RobustMethod::Magsac {
-            let sc = SigmaConsensusScorer::new(scorer.threshold_sq());
+        // σ-consensus++: MAGSAC++'s polish is the σ-consensus++ IRLS from the loop's model, over
+        // the wider band of SIGMA_POLISH_BAND thresholds, instead of the DLT rounds
+        let magsac = opts.method == RobustMethod::Magsac;
+        if magsac {
+            let sc = SigmaConsensusScorer::new(scorer.threshold_sq() * SIGMA_POLISH_BAND.powi(2));
             scratch.eval(isa, &hn, d);
             let (cost, _, k) = cost_of(&scratch.r2, sc);
             let (h2, _, _) = sigma_irls(isa, d, sc, scratch, hn, cost, k);
@@ -504,15 +502,15 @@ impl Run<'_> {
             let tukey = MagsacScorer {
                 threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
             };
-            // σ-consensus++: the MAGSAC++ polish's LM weighs the points by their σ-weights
-            if opts.method == RobustMethod::Magsac || bits & 2 != 0 {
-                let sc = SigmaConsensusScorer::new(scorer.threshold_sq());
+            // σ-consensus++: MAGSAC++'s LM weighs the points by their σ-consensus++ weights
+            if magsac {
+                let sc =
+                    SigmaConsensusScorer::new(scorer.threshold_sq() * SIGMA_POLISH_BAND.powi(2));
                 scratch.inl_alt.gather(isa, d, &scratch.r2, sc);
             } else {
                 scratch.inl_alt.gather(isa, d, &scratch.r2, tukey);
             }
-            let lm_its = if bits & 8 != 0 { 3 } else { POLISH_LM_ITERATIONS };
-            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, lm_its) {
+            if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS) {
                 // keep the polished model unless it loses more than 1 % of the inliers (points
                 // at the threshold come and go)
                 let count = scratch.inl.len;

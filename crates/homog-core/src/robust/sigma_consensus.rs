@@ -70,8 +70,7 @@ fn erfc(z: f64) -> f64 {
                     + t * (-0.186_288_06
                         + t * (0.278_868_07
                             + t * (-1.135_203_98
-                                + t * (1.488_515_87
-                                    + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
     t * poly.exp()
 }
 
@@ -218,8 +217,10 @@ pub(crate) fn irls(
         let Some(r) = refit(isa, &scratch.inl, &h) else {
             break;
         };
-        let Outcome::Scored { cost: c, inliers: k } =
-            score_into(isa, &r.h, d, scorer, cost, &mut scratch.r2_alt)
+        let Outcome::Scored {
+            cost: c,
+            inliers: k,
+        } = score_into(isa, &r.h, d, scorer, cost, &mut scratch.r2_alt)
         else {
             break;
         };
@@ -272,7 +273,10 @@ mod tests {
             (2.6, 0.000_236_034_416_528_516_4),
         ] {
             let got = erfc(z);
-            assert!((got - want).abs() <= 1.2e-7 * want, "erfc({z}) = {got} vs {want}");
+            assert!(
+                (got - want).abs() <= 1.2e-7 * want,
+                "erfc({z}) = {got} vs {want}"
+            );
         }
     }
 
@@ -285,7 +289,10 @@ mod tests {
             let s = (r / 3.0f64).powi(2);
             let want = weight_by_integration(r, sigma_max);
             let got = scale * weight(s);
-            assert!((got - want).abs() <= 1e-6 * scale, "r = {r}: {got} vs {want}");
+            assert!(
+                (got - want).abs() <= 1e-6 * scale,
+                "r = {r}: {got} vs {want}"
+            );
         }
     }
 
@@ -294,7 +301,11 @@ mod tests {
         let total = simpson(weight, 0.0, 1.0, 20_000);
         for s in [0.01, 0.1, 0.37, 0.5, 0.8, 0.99] {
             let want = simpson(weight, 0.0, s, 20_000) / total;
-            assert!((loss(s) - want).abs() < 1e-6, "s = {s}: {} vs {want}", loss(s));
+            assert!(
+                (loss(s) - want).abs() < 1e-6,
+                "s = {s}: {} vs {want}",
+                loss(s)
+            );
         }
         assert!((loss(1.0 - 1e-12) - 1.0).abs() < 1e-9);
         let t2 = 4.0;
@@ -313,7 +324,11 @@ mod tests {
         for s in [0.05, 0.4, 0.9] {
             let e = 1e-5;
             let d = (loss(s + e) - loss(s - e)) / (2.0 * e) * total;
-            assert!((d - weight(s)).abs() < 1e-5, "s = {s}: {d} vs {}", weight(s));
+            assert!(
+                (d - weight(s)).abs() < 1e-5,
+                "s = {s}: {d} vs {}",
+                weight(s)
+            );
         }
     }
 
