@@ -62,9 +62,9 @@ fn homogr_robust_estimate_within_5px() {
     eprintln!(
         "homogr robust: median validation error {median:.3} px over {k} pairs, worst {worst:.3}"
     );
-    // Measured 1.38 px (USAC_MAGSAC: 1.49 px, LSQ on the true inliers: 0.94 px); the issue's
+    // Measured 1.33 px (USAC_MAGSAC: 1.49 px, LSQ on the true inliers: 0.94 px); the issue's
     // aim of ≤ 1.2 px is not reached yet, so this guards the current level.
-    assert!(median <= 1.45, "median {median}");
+    assert!(median <= 1.37, "median {median}");
 }
 
 /// Seed sensitivity per pair: over 24 seeds, every pair's median error is within 5 px (most
@@ -122,30 +122,26 @@ fn homogr_seed_sweep() {
 }
 
 /// The hard case: homogr_sift (OpenCV SIFT, ratio test, 1–52 % inliers) at ratio < 0.85 and
-/// < 0.95, uniform sampling and PROSAC (quality = 1 − ratio), default options. Prints a table
-/// (`cargo test --release -p homog-tests -- homogr_sift --nocapture`) and guards today's level:
-/// 13, 14, 13 and 12 of 16 pairs within 5 px, medians 1.84 / 1.82 / 1.36 / 1.78 px (OpenCV
-/// USAC_MAGSAC solves 13/16 within 5 px at both ratios on these files, medians 1.48 / 1.55 px).
-#[test]
-fn homogr_sift_pairs_within_5px() {
+/// < 0.95, uniform sampling and PROSAC (quality = 1 − ratio). Prints a table
+/// (`cargo test --release -p homog-tests -- homogr_sift --nocapture`) and returns, per setting,
+/// the pairs within 5 px and the 9th smallest of the 16 errors (the upper median: LePoint2 and
+/// LePoint3 have almost no true matches, so the errors include failures).
+fn homogr_sift_levels(method: RobustMethod) -> Vec<(f64, bool, usize, f64)> {
     let pairs = load_homogr_sift();
-    for (max_ratio, prosac, at_least) in [
-        (0.85, false, 13),
-        (0.85, true, 14),
-        (0.95, false, 13),
-        (0.95, true, 12),
-    ] {
+    let mut out = Vec::new();
+    for (max_ratio, prosac) in [(0.85, false), (0.85, true), (0.95, false), (0.95, true)] {
         let mut errs = Vec::new();
         for p in &pairs {
             let (s, d, q) = p.below(max_ratio);
             let opts = RobustOptions {
+                method,
                 quality: prosac.then_some(q.as_slice()),
                 ..Default::default()
             };
             let e = estimate_homography(&s, &d, &opts)
                 .map_or(f64::INFINITY, |r| p.truth.validation_error(&r.h));
             eprintln!(
-                "  ratio < {max_ratio} {:>7} {:>14}: {:5} matches, {e:8.3} px",
+                "  {method} ratio < {max_ratio} {:>7} {:>14}: {:5} matches, {e:8.3} px",
                 if prosac { "prosac" } else { "uniform" },
                 p.name,
                 s.len()
@@ -155,10 +151,40 @@ fn homogr_sift_pairs_within_5px() {
         let within = errs.iter().filter(|e| **e <= 5.0).count();
         errs.sort_by(f64::total_cmp);
         eprintln!(
-            "homogr_sift ratio < {max_ratio} {}: {within}/16 within 5 px, median {:.3} px",
+            "homogr_sift {method} ratio < {max_ratio} {}: {within}/16 within 5 px, upper median {:.3} px",
             if prosac { "prosac" } else { "uniform" },
             errs[8]
         );
-        assert!(within >= at_least, "{within}/16 within 5 px");
+        out.push((max_ratio, prosac, within, errs[8]));
     }
+    out
+}
+
+/// Check `levels` against `(pairs within 5 px, upper-median bound)` per setting.
+fn assert_levels(levels: &[(f64, bool, usize, f64)], bounds: [(usize, f64); 4]) {
+    for (&(ratio, prosac, within, median), (at_least, max_median)) in levels.iter().zip(bounds) {
+        assert!(
+            within >= at_least && median <= max_median,
+            "ratio < {ratio} prosac {prosac}: {within}/16 within 5 px (want ≥ {at_least}), \
+             upper median {median:.3} px (want ≤ {max_median})"
+        );
+    }
+}
+
+/// The default method on homogr_sift, guarding the measured level (pairs within 5 px /
+/// upper median: 13 / 1.84, 14 / 1.82, 13 / 1.36, 12 / 1.78 px at < 0.85 uniform, PROSAC,
+/// < 0.95 uniform, PROSAC). OpenCV's USAC_MAGSAC (opencv-python 5.1) solves 12/16 at < 0.85 and
+/// 11/16 at < 0.95 on these files (`benches/python/real_data.py`).
+#[test]
+fn homogr_sift_pairs_within_5px() {
+    let levels = homogr_sift_levels(RobustMethod::default());
+    assert_levels(&levels, [(13, 1.90), (14, 1.87), (13, 1.40), (12, 1.83)]);
+}
+
+/// MAGSAC++ ([`RobustMethod::Magsac`]: σ-consensus++ quality, LO and polish) on homogr_sift,
+/// guarding its measured level: 14 / 1.40, 14 / 1.40, 12 / 1.97, 12 / 1.38 px.
+#[test]
+fn homogr_sift_magsac_pairs_within_5px() {
+    let levels = homogr_sift_levels(RobustMethod::Magsac);
+    assert_levels(&levels, [(14, 1.45), (14, 1.45), (12, 2.03), (12, 1.43)]);
 }

@@ -28,8 +28,9 @@
 //! for every argument), so [`weight`] and [`loss`] are within ~10⁻⁷ of the exact integrals
 //! (tested against numerical integration of the definitions). The scorer's cost, evaluated per
 //! point per hypothesis, is read from a table of [`TABLE_STEPS`] + 1 samples of [`loss`] over
-//! `r²/t² ∈ [0, 1]` by linear interpolation (error below 10⁻⁵·t², tested); weights, evaluated
-//! only for the inliers of a refit, use the closed form.
+//! `r²/t² ∈ [0, 1]` by linear interpolation (error below 10⁻⁵·t², tested), and the weights of
+//! the refits from a table over `r/t` (error below 10⁻⁵, tested): a lookup instead of an `exp`
+//! and an `erfc` per point.
 //!
 //! **IRLS** ([`irls`]): weighted DLT refits (`local_opt::refit`, weights = [`weight`]) from the
 //! model, each kept only if it lowers the MAGSAC++ score, at most [`IRLS_ROUNDS`]. The final
@@ -139,13 +140,32 @@ static LOSS_TABLE: LazyLock<Box<[f64]>> = LazyLock::new(|| {
         .collect()
 });
 
+/// [`weight`] sampled at `r/t = √s = i / TABLE_STEPS` (in `r/t`, where the weight is smooth:
+/// in `s` it has a `s^(3/2)` cusp at 0), plus one entry past the end.
+static WEIGHT_TABLE: LazyLock<Box<[f64]>> = LazyLock::new(|| {
+    (0..=TABLE_STEPS + 1)
+        .map(|i| weight((i as f64 / TABLE_STEPS as f64).powi(2)))
+        .collect()
+});
+
+/// Linear interpolation of a table over `[0, 1]` with [`TABLE_STEPS`] intervals at `p ∈ [0, 1)`.
+#[inline(always)]
+fn interpolate(table: &[f64], p: f64) -> f64 {
+    let p = p * TABLE_STEPS as f64;
+    let i = (p as usize).min(TABLE_STEPS);
+    let f = p - i as f64;
+    let (a, b) = (table[i], table[i + 1]);
+    a + f * (b - a)
+}
+
 /// The MAGSAC++ quality as a [`Scorer`]: `cost = t²·loss(r²/t²)` (see the module docs), the
 /// σ-consensus++ [`weight`] in the refits. An outlier (`r ≥ t`, NaN) costs `t²`.
 #[derive(Debug, Clone, Copy)]
 pub struct SigmaConsensusScorer {
     threshold_sq: f64,
     inv_threshold_sq: f64,
-    table: &'static [f64],
+    loss: &'static [f64],
+    weight: &'static [f64],
 }
 
 impl SigmaConsensusScorer {
@@ -162,7 +182,8 @@ impl SigmaConsensusScorer {
         SigmaConsensusScorer {
             threshold_sq,
             inv_threshold_sq: 1.0 / threshold_sq,
-            table: &LOSS_TABLE,
+            loss: &LOSS_TABLE,
+            weight: &WEIGHT_TABLE,
         }
     }
 }
@@ -179,11 +200,7 @@ impl Scorer for SigmaConsensusScorer {
     fn cost(&self, r2: f64) -> f64 {
         // NaN fails the comparison and costs t²
         if r2 < self.threshold_sq {
-            let p = r2.max(0.0) * self.inv_threshold_sq * TABLE_STEPS as f64;
-            let i = (p as usize).min(TABLE_STEPS);
-            let f = p - i as f64;
-            let (a, b) = (self.table[i], self.table[i + 1]);
-            self.threshold_sq * (a + f * (b - a))
+            self.threshold_sq * interpolate(self.loss, r2.max(0.0) * self.inv_threshold_sq)
         } else {
             self.threshold_sq
         }
@@ -194,7 +211,12 @@ impl Scorer for SigmaConsensusScorer {
     }
     #[inline(always)]
     fn weight(&self, r2: f64) -> f64 {
-        weight(r2 * self.inv_threshold_sq)
+        // NaN fails the comparison and weighs 0
+        if r2 < self.threshold_sq {
+            interpolate(self.weight, (r2.max(0.0) * self.inv_threshold_sq).sqrt())
+        } else {
+            0.0
+        }
     }
 }
 
@@ -315,7 +337,13 @@ mod tests {
             let s = f64::from(i) / 5000.0 * (1.0 - 1e-12);
             worst = worst.max((sc.cost(s * t2) - t2 * loss(s)).abs() / t2);
         }
-        assert!(worst < 1e-5, "table error {worst}");
+        assert!(worst < 1e-5, "loss table error {worst}");
+        let mut worst = 0.0f64;
+        for i in 0..=5000 {
+            let s = f64::from(i) / 5000.0 * (1.0 - 1e-12);
+            worst = worst.max((sc.weight(s * t2) - weight(s)).abs());
+        }
+        assert!(worst < 1e-5, "weight table error {worst}");
         assert_eq!(sc.cost(f64::NAN), t2);
         assert_eq!(sc.cost(t2), t2);
         assert_eq!(sc.weight(t2), 0.0);
@@ -342,12 +370,12 @@ mod tests {
         inl.gather(Isa::Baseline, &d, &r2, sc);
         let want: Vec<f64> = r2
             .iter()
+            .filter(|&&r| r < t2)
             .map(|&r| weight(r / t2))
-            .filter(|&w| w > 0.0)
             .collect();
         assert_eq!(inl.len, want.len());
         for (got, want) in inl.w[..inl.len].iter().zip(&want) {
-            assert!((got - want).abs() <= 1e-14, "{got} vs {want}");
+            assert!((got - want).abs() <= 1e-5, "{got} vs {want}");
         }
     }
 }
