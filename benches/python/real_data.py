@@ -85,7 +85,7 @@ def norm_h(H):
     return H / H[2, 2]
 
 
-def methods(with_prosac):
+def methods(with_prosac, with_magsac=False):
     m = [
         ("homog", lambda p: homog.estimate_homography(p["x1"], p["x2"], threshold=THR),
          lambda out: (out.H, f"{out.num_inliers} inl, {out.iterations} it, {out.stop_reason}")),
@@ -93,6 +93,10 @@ def methods(with_prosac):
     if with_prosac:
         m.append(("homog+prosac",
                   lambda p: homog.estimate_homography(p["x1"], p["x2"], threshold=THR, quality=-p["ratio"]),
+                  lambda out: (out.H, f"{out.num_inliers} inl, {out.iterations} it, {out.stop_reason}")))
+    if with_magsac:
+        m.append(("homog magsac",
+                  lambda p: homog.estimate_homography(p["x1"], p["x2"], threshold=THR, method="magsac"),
                   lambda out: (out.H, f"{out.num_inliers} inl, {out.iterations} it, {out.stop_reason}")))
     m += [
         ("cv2 RANSAC", lambda p: cv2.findHomography(p["x1"], p["x2"], cv2.RANSAC, THR),
@@ -148,7 +152,7 @@ def fmt_e(e):
     return f"{e:8.3f}" if np.isfinite(e) else "     inf"
 
 
-def dataset(title, pairs, meths, err_fn_of, reps, targets, is_homogr):
+def dataset(title, pairs, meths, err_fn_of, reps, targets, is_homogr, short=None, time_target=None):
     names = [m[0] for m in meths] + ["oracle (LSQ)"]
     print(f"## {title}: {len(pairs)} pairs; error in px, then time in µs (median of {reps} calls); "
           f"'inl' = inlier count the method returned")
@@ -183,10 +187,26 @@ def dataset(title, pairs, meths, err_fn_of, reps, targets, is_homogr):
     for name, notes in detail:
         print(f"  {name:<14} " + "; ".join(f"{nm}: {notes[nm]}" for nm in names if notes.get(nm)))
     print()
-    short = "homogr" if is_homogr else "hpatches v_dogman"
     hom = np.array(E["homog"])
     bad = [p["name"] for p, e in zip(pairs, hom) if not e <= OK_PX]
     orc_bad = [p["name"] for p, e in zip(pairs, E["oracle (LSQ)"]) if not e <= OK_PX]
+    if time_target is not None:
+        # homogr_sift: as many pairs within 5 px as USAC_MAGSAC, median no higher, time ≤ target ×
+        mm = np.median(E["cv2 USAC_MAGSAC"])
+        km = int(np.sum(np.array(E["cv2 USAC_MAGSAC"]) <= OK_PX))
+        for nm in [nm for nm in ("homog", "homog+prosac", "homog magsac") if nm in E]:
+            e = np.array(E[nm])
+            k = int(np.sum(e <= OK_PX))
+            info = "" if nm == "homog" else "(info) "
+            targets.append((f"{short}: {info}{nm} pairs within {OK_PX:g} px ≥ USAC_MAGSAC's", k >= km,
+                            f"{k} vs {km} of {len(pairs)}"))
+            targets.append((f"{short}: {info}{nm} median error ≤ USAC_MAGSAC's", np.median(e) <= mm,
+                            f"{np.median(e):.3f} vs {mm:.3f} px"))
+            tr = float(np.median(np.array(T[nm]) / ref))
+            targets.append((f"{short}: {info}{nm} median time ≤ {time_target:g}× USAC_MAGSAC's", tr <= time_target,
+                            f"{tr:.3f}×"))
+        return
+    short = "homogr" if is_homogr else "hpatches v_dogman"
     targets.append((f"{short}: homog every pair within {OK_PX:g} px", not bad,
                     f"{len(pairs) - len(bad)}/{len(pairs)}" + (f" (over: {', '.join(bad)})" if bad else "")
                     + (f"; the oracle itself is over {OK_PX:g} px on {', '.join(orc_bad)}" if orc_bad else "")))
@@ -214,6 +234,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--reps", type=int, default=10)
     ap.add_argument("--data", default=os.path.join(REPO, "..", "shared", "data"))
+    ap.add_argument("--only-sift", action="store_true", help="only the homogr_sift section")
     a = ap.parse_args()
     data = os.path.normpath(a.data)
     if not os.path.isdir(data):
@@ -234,6 +255,15 @@ def main():
     def err_homogr(p):
         return lambda H: float(np.linalg.norm(project(H, p["v1"]) - p["v2"], axis=1).mean())
 
+    for ratio, tt in SIFT_TIME_TARGET.items():
+        sift = homogr_sift_pairs(hg, ratio)
+        dataset(f"homogr_sift, ratio < {ratio} (tests/data/homogr_sift; error as for homogr)", sift,
+                methods(True, True), err_homogr, a.reps, targets, True, short=f"homogr_sift < {ratio}",
+                time_target=tt)
+    if a.only_sift:
+        report(targets, t_all, c_all)
+        return 0
+
     dataset("homogr (error = mean over the 8 validation points of |H v1 - v2|)", hg, methods(False),
             err_homogr, a.reps, targets, True)
 
@@ -251,6 +281,11 @@ def main():
     dataset("HPatches v_dogman (error = mean over a 20x20 grid on image 1 of |H g - H_gt g|)", hp,
             methods(True), err_hpatches, a.reps, targets, False)
 
+    report(targets, t_all, c_all)
+    return 0
+
+
+def report(targets, t_all, c_all):
     print("## Targets")
     for what, ok, val in targets:
         print(f"{'PASS' if ok else 'MISS'}  {what}: {val}")
@@ -258,7 +293,26 @@ def main():
     print(f"\n# total {dt:.0f} s; other processes kept {others_load(c_all, cpu_snapshot(), dt):.2f} CPUs busy "
           f"on average; load average at end: "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    return 0
+
+
+SIFT_TIME_TARGET = {0.85: 0.2, 0.95: 0.5}
+
+
+def homogr_sift_pairs(homogr_pairs, max_ratio):
+    """The homogr_sift matches of tests/data/homogr_sift below `max_ratio`, with the homogr pair's
+    validation points; 'inliers' = forward error under the ground truth < 3 px (the oracle's set)."""
+    out = []
+    for hp in homogr_pairs:
+        m = np.loadtxt(os.path.join(REPO, "tests", "data", "homogr_sift", f"{hp['name']}_matches.csv"),
+                       delimiter=",", skiprows=1, ndmin=2)
+        m = m[m[:, 4] < max_ratio]
+        x1, x2 = np.ascontiguousarray(m[:, 0:2]), np.ascontiguousarray(m[:, 2:4])
+        gt = np.asarray(hp["H"], float)
+        fwd = np.linalg.norm(project(gt, x1) - x2, axis=1)
+        inl = fwd < THR
+        out.append({"name": hp["name"], "x1": x1, "x2": x2, "ratio": m[:, 4], "inliers": inl,
+                    "err_fwd_inl": inl, "v1": hp["v1"], "v2": hp["v2"]})
+    return out
 
 
 if __name__ == "__main__":
