@@ -157,7 +157,7 @@ pub enum MethodArg {
     Ransac,
     /// MSAC: truncated quadratic cost.
     Msac,
-    /// σ-consensus (MAGSAC-style).
+    /// MAGSAC++: σ-consensus++ quality, LO and polish (threshold = 3.64·σ_max).
     Magsac,
     /// LO-RANSAC: MSAC plus local optimisation (default).
     LoRansac,

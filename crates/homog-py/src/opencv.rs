@@ -169,7 +169,7 @@ fn fill_mask(out: &Bound<'_, PyAny>, mask: &Bound<'_, PyArray2<u8>>) -> PyResult
 /// ``USAC_FAST`` (35)                  ``"lo-ransac"`` (homog's fastest)
 /// ``USAC_ACCURATE`` (36)              ``"lo-ransac"`` (homog's most accurate)
 /// ``USAC_PROSAC`` (37)                ``"lo-ransac"`` with PROSAC in input order
-/// ``USAC_MAGSAC`` (38)                ``"magsac"`` (σ-consensus, threshold = σ_max)
+/// ``USAC_MAGSAC`` (38)                ``"magsac"`` (MAGSAC++, threshold = 3.64·σ_max)
 /// ==================================  ==================================================
 ///
 /// A homog method name (``"ransac"``, ``"msac"``, ``"magsac"``, ``"lo-ransac"``, ``"lmeds"``,

@@ -127,8 +127,8 @@ fn solve(
 ///     src: (N, 2) or (N, 1, 2) source points (float64, float32, integers, nested lists).
 ///     dst: (N, 2) or (N, 1, 2) destination points.
 ///     method: ``"lo-ransac"`` (default: MSAC cost + local optimisation), ``"ransac"``
-///         (inlier count), ``"msac"`` (truncated quadratic), ``"magsac"`` (σ-consensus,
-///         ``threshold`` is σ_max) or ``"lmeds"`` (least median of squares: the threshold is
+///         (inlier count), ``"msac"`` (truncated quadratic), ``"magsac"`` (MAGSAC++:
+///         σ-consensus++ quality and polish, ``threshold`` = 3.64·σ_max) or ``"lmeds"`` (least median of squares: the threshold is
 ///         derived from the median residual, ``threshold`` is ignored; ≤ 50 % outliers).
 ///     threshold: inlier threshold on the forward transfer error ``‖π(H·x_src) − x_dst‖``,
 ///         pixels of the destination image (OpenCV's ``ransacReprojThreshold``). Default 3.

@@ -6,6 +6,7 @@
 //! | sampler | `sampler.rs` | [`UniformSampler`] (seeded), [`ProsacSampler`] (quality-sorted) |
 //! | minimal solver + sample checks | `solvers/minimal.rs` | closed form, collinearity + orientation |
 //! | scorer | `scorer.rs`, `lmeds.rs` | [`RansacScorer`], [`MsacScorer`] (default), [`MagsacScorer`]; [`LmedsScorer`] (median, its own search loop) |
+//! | σ-consensus++ (MAGSAC++) | `sigma_consensus.rs` | [`SigmaConsensusScorer`] (the `magsac` method's quality), its weights and IRLS polish |
 //! | verification | `sprt.rs`, `kernel.rs` | SPRT + exact early bail, runtime-dispatched AVX2 kernel |
 //! | local optimisation | `local_opt.rs` | iterated weighted DLT on each new best |
 //! | termination | `termination.rs` | adaptive by confidence, capped by `max_iterations` |

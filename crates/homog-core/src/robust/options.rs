@@ -22,8 +22,12 @@ pub enum RobustMethod {
     Ransac,
     /// MSAC: truncated quadratic cost, no local optimisation.
     Msac,
-    /// σ-consensus (MAGSAC-style): MSAC marginalised over the noise scale σ ∈ (0, threshold],
-    /// with a weighted polish.
+    /// MAGSAC++ (Barath et al., CVPR 2020; σ-consensus++: `robust/sigma_consensus.rs`): the
+    /// MAGSAC++ quality as the loop's score (the residual likelihood marginalised over the noise
+    /// scale σ ∈ (0, σ_max], `threshold = 3.64·σ_max`), LO by σ-weighted DLT refits, and a
+    /// polish of σ-consensus++ IRLS plus σ-weighted LM over two thresholds. The most accurate
+    /// method on hard real matches (homogr_sift), about 3× the default's time.
+    // σ-consensus++: (doc)
     Magsac,
     /// LO-RANSAC: MSAC cost plus an iterated DLT refit on the inliers of each new best
     /// (the default: the most accurate and the fastest in our benchmarks).
