@@ -36,10 +36,16 @@
 //! model, each kept only if it lowers the MAGSAC++ score, at most [`IRLS_ROUNDS`]. The final
 //! Levenberg–Marquardt step of the polish then minimises the same weighted geometric error.
 //!
-//! **Why homog needs it (homogr_sift, `benches/python/homogr_sift_why.py`).** On the pairs where
-//! MAGSAC++ lands closer, least squares on homog's own inlier set is no closer than homog:
-//! the points near the threshold (a large share of the inliers at 1–5 % inlier ratios) pull the
-//! hard-inlier fit; σ-consensus++ weights of the same set bring it to MAGSAC++'s error.
+//! **Where MAGSAC++'s accuracy comes from (homogr_sift, `benches/python/homogr_sift_why.py`).**
+//! On the pairs where OpenCV's MAGSAC++ lands closer than the MSAC-scored default (BruggeTower,
+//! Brussels, graf), refitting the default's own inlier set — by least squares or by
+//! σ-consensus++ IRLS — does not close the gap, and ten times the iterations return the same
+//! model: the two methods keep different inlier sets. It is the **score** that picks a better
+//! model (the MAGSAC++ quality rewards a tight core over many points near the threshold):
+//! with the MAGSAC++ quality in the loop and this module's LO and polish the median error at
+//! ratio < 0.85 is 1.16 px, with the MSAC score 1.58 px (OpenCV's MAGSAC++: 1.48 px). In the polish, weights over one threshold
+//! (σ_max = t/k, weights falling off within 0.8 px at t = 3 px) do worse than over two
+//! (`SIGMA_POLISH_BAND` in `estimate.rs`), and the IRLS alone on an MSAC model does not help.
 
 use std::sync::LazyLock;
 
@@ -50,7 +56,7 @@ use super::scorer::Scorer;
 /// Degrees of freedom ν of the residual's χ distribution (MAGSAC++'s choice for homographies).
 pub const DOF: f64 = 4.0;
 /// `k`: √ of the 0.99 quantile of χ²₄ (13.2767); the threshold is `k·σ_max`.
-pub const SIGMA_QUANTILE: f64 = 3.643_721_188_362_622;
+pub const SIGMA_QUANTILE: f64 = 3.643_721_193_503_644;
 /// `κ = k²/2`, the upper limit of `x = r²/(2σ_max²)`.
 const KAPPA: f64 = SIGMA_QUANTILE * SIGMA_QUANTILE / 2.0;
 /// √π / 2 = Γ(3/2).
@@ -123,8 +129,10 @@ pub fn loss(s: f64) -> f64 {
     if !(s < 1.0) {
         return 1.0;
     }
+    // relative to the value at 0 (0 exactly, up to the erfc approximation's error)
+    let zero = loss_unscaled(0.0);
     let s = s.max(0.0);
-    loss_unscaled(KAPPA * s) / loss_unscaled(KAPPA)
+    ((loss_unscaled(KAPPA * s) - zero) / (loss_unscaled(KAPPA) - zero)).clamp(0.0, 1.0)
 }
 
 /// `γ(5/2, x) + x·(Γ(3/2, x) − Γ(3/2, κ))`.
