@@ -64,7 +64,7 @@ def weighted_dlt(x1, x2, w):
     """Hartley-normalised weighted DLT (numpy SVD)."""
     def norm(p):
         c = p.mean(0)
-        s = np.sqrt(2) / np.mean(np.linalg.norm(p - c, axis=1))
+        s = np.sqrt(2) / max(np.mean(np.linalg.norm(p - c, axis=1)), 1e-12)
         return np.array([[s, 0, -s * c[0]], [0, s, -s * c[1]], [0, 0, 1]])
     T1, T2 = norm(x1), norm(x2)
     p = (np.c_[x1, np.ones(len(x1))] @ T1.T)
@@ -122,7 +122,10 @@ def main():
         mm = np.zeros(len(x1), bool) if mm is None else mm.ravel().astype(bool)
         if inl.sum() >= 4:
             row["LS(homog inl)"] = val_err(cv2.findHomography(x1[inl], x2[inl], 0)[0], v1, v2)
-            row["σ-IRLS(homog)"] = val_err(sigma_irls(x1, x2, H), v1, v2)
+            try:
+                row["σ-IRLS(homog)"] = val_err(sigma_irls(x1, x2, H), v1, v2)
+            except np.linalg.LinAlgError:  # a degenerate weighted set (LePoint2/3)
+                row["σ-IRLS(homog)"] = np.inf
         else:
             row["LS(homog inl)"] = row["σ-IRLS(homog)"] = np.inf
         try:
