@@ -6,7 +6,13 @@ How to run (from the repository root; the data live in ../shared/data relative t
     python3 -m venv .venv-bench && .venv-bench/bin/pip install . numpy scipy opencv-python-headless poselib \
         && .venv-bench/bin/python benches/python/real_data.py
 
-Options: ``--reps R`` (timed calls per method and pair, default 10), ``--data DIR`` (default ../shared/data).
+Options: ``--reps R`` (timed calls per method and pair, default 10), ``--data DIR`` (default ../shared/data),
+``--only-sift`` (only the homogr_sift sections).
+
+homogr_sift (tests/data/homogr_sift: the homogr pairs matched with OpenCV SIFT and a ratio test), at ratio < 0.85
+and < 0.95: homog (defaults), homog+prosac (quality = -ratio) and homog magsac against the peers, scored like
+homogr; targets: homog as many pairs within 5 px as USAC_MAGSAC, a median no higher, and a median time
+<= 0.2x USAC_MAGSAC's at < 0.85 and <= 0.5x at < 0.95 (the PROSAC and magsac rows are printed as info).
 
 Set HOMOG_BENCH_BUILD (free text, e.g. the commit the wheel was built from) to have it printed in the header.
 Each section also prints how many CPUs OTHER processes kept busy meanwhile (from /proc/stat), to judge noise.
