@@ -10,9 +10,9 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    hypothesise_and_verify, lmeds_search, load, polish, Isa, LoopConfig, MagsacScorer, MsacScorer,
-    PolishSetup, Polished, ProsacSampler, RansacScorer, RobustMethod, RobustOptions, RobustReport,
-    Sampler, Scorer, Scramble, Scratch, SoaData, UniformSampler, Workspace, KEEP_ROWS,
+    hypothesise_and_verify, lmeds_search, load, polish, Isa, LoopConfig, MsacScorer, PolishSetup,
+    Polished, ProsacSampler, RansacScorer, RobustMethod, RobustOptions, RobustReport, Sampler,
+    Scorer, Scramble, Scratch, SigmaConsensusScorer, SoaData, UniformSampler, Workspace, KEEP_ROWS,
 };
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 
@@ -295,6 +295,7 @@ fn solve(
             dst_scale: td.scale,
             area: width * height / (td.scale * td.scale),
             refine: opts.refine,
+            sigma_consensus: opts.method == RobustMethod::Magsac,
         },
     };
     let polished = match opts.method {
@@ -302,7 +303,7 @@ fn solve(
         RobustMethod::Msac | RobustMethod::LoRansac => {
             setup.consensus(MsacScorer { threshold_sq: t2 }, scratch)
         }
-        RobustMethod::Magsac => setup.consensus(MagsacScorer { threshold_sq: t2 }, scratch),
+        RobustMethod::Magsac => setup.consensus(SigmaConsensusScorer::new(t2), scratch),
         RobustMethod::Lmeds => setup.lmeds(scratch),
     }?;
     denormalise(polished, ts, td, opts.method)

@@ -15,6 +15,7 @@
 //! | termination | `termination.rs` | [`required_draws`]: adaptive by confidence, capped by `max_iterations` |
 //! | inlier sets | `inliers.rs` | compaction of a model's inliers, row masks |
 //! | linear algebra | `linalg.rs` | the block (Schur complement) solver of a DLT normal matrix, inverse iteration |
+//! | σ-consensus++ (MAGSAC++) | `sigma_consensus.rs` | the MAGSAC++ weights, the loss the `magsac` method scores with (`SigmaConsensusScorer`), its IRLS polish |
 //! | polish | `polish.rs`, `lm.rs` | DLT rounds until the inlier set is stable, consensus, degeneracy verdict with fallback, LM, final mask |
 //! | degeneracy | `degeneracy.rs` | off-line count, the DLT spectrum and conditioning, spread |
 //! | workspace | `workspace.rs` | every buffer of a call, reused per thread |
@@ -48,6 +49,7 @@ mod prepare;
 mod report;
 mod sampler;
 mod scorer;
+mod sigma_consensus;
 mod sprt;
 mod termination;
 mod workspace;
@@ -68,6 +70,11 @@ pub(crate) use prepare::{load, Scramble};
 pub use report::{Degeneracy, RobustReport, StopReason};
 pub(crate) use sampler::{ProsacSampler, Sampler, UniformSampler};
 pub use sampler::{Rng, PROSAC_T_N};
-pub(crate) use scorer::{MagsacScorer, MsacScorer, RansacScorer, Scorer};
+pub(crate) use scorer::{MsacScorer, RansacScorer, Scorer};
+pub(crate) use sigma_consensus::SigmaConsensusScorer;
+pub use sigma_consensus::{
+    loss as sigma_loss, weight as sigma_weight, DOF as SIGMA_DOF, IRLS_ROUNDS as SIGMA_IRLS_ROUNDS,
+    SIGMA_QUANTILE,
+};
 pub use termination::required_draws;
 pub(crate) use workspace::{Scratch, Workspace, KEEP_ROWS};

@@ -22,6 +22,7 @@ use super::local_opt::{normal_matrix, refit};
 use super::prepare::Scramble;
 use super::report::{Degeneracy, StopReason};
 use super::scorer::{MagsacScorer, Scorer};
+use super::sigma_consensus::{irls as sigma_irls, SigmaConsensusScorer};
 use super::workspace::Scratch;
 use crate::error::{Error, Result};
 use crate::types::Matrix9;
@@ -48,6 +49,13 @@ pub(crate) const LM_WIDTH: f64 = 2.0;
 /// pass over the inliers.
 const POLISH_LM_ITERATIONS: usize = 1;
 
+/// The σ-consensus++ polish of the `magsac` method (IRLS, then the LM) weighs the points
+/// within this many thresholds, i.e. `σ_max = SIGMA_POLISH_BAND · threshold / k`: on
+/// homogr_sift the band of 2 thresholds gave the lowest median error among 1, 1.5, 2 and 2.5
+/// (a band of 1 makes the weights fall off within 0.8 px and lets the points nearest the model
+/// decide it; the loop's scorer keeps the band of 1 so that inliers are still `r < threshold`).
+const SIGMA_POLISH_BAND: f64 = 2.0;
+
 /// What the polish needs of the problem besides the loop's result.
 pub(crate) struct PolishSetup<'a> {
     /// The loop's data (normalised rows).
@@ -63,6 +71,9 @@ pub(crate) struct PolishSetup<'a> {
     pub area: f64,
     /// Whether to run the LM (`RobustOptions::refine`).
     pub refine: bool,
+    /// The `magsac` method's polish: σ-consensus++ IRLS instead of the DLT rounds, and
+    /// σ-consensus++ weights in the LM, over [`SIGMA_POLISH_BAND`] thresholds.
+    pub sigma_consensus: bool,
 }
 
 /// The polished model and its numbers, in the data's normalised frame.
@@ -114,11 +125,25 @@ pub(crate) fn polish<S: Scorer>(
     // the normal matrix of the final inlier set, when the last refit was fitted on it
     let mut normal = res.settled;
     // a model the LO settled is the refit of its own inliers already: no polish round
-    let rounds = if normal.is_some() {
+    let mut rounds = if normal.is_some() {
         0
     } else {
         POLISH_MAX_ROUNDS
     };
+    // MAGSAC++'s polish is the σ-consensus++ IRLS from the loop's model, over the wider band
+    // of SIGMA_POLISH_BAND thresholds, instead of the DLT rounds
+    let sigma_band = setup
+        .sigma_consensus
+        .then(|| SigmaConsensusScorer::new(scorer.threshold_sq() * SIGMA_POLISH_BAND.powi(2)));
+    if let Some(sigma_band) = sigma_band {
+        scratch.eval(isa, &hn, d);
+        let (cost, _, k) = cost_of(&scratch.r2, sigma_band);
+        let (h, _, _) = sigma_irls(isa, d, sigma_band, scratch, hn, cost, k);
+        hn = h;
+        scratch.inl.compact(isa, d, &scratch.r2, scorer);
+        normal = None;
+        rounds = 0;
+    }
     for _ in 0..rounds {
         let Some(r) = refit(isa, &scratch.inl, &hn) else {
             break;
@@ -174,7 +199,12 @@ pub(crate) fn polish<S: Scorer>(
         let tukey = MagsacScorer {
             threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
         };
-        scratch.inl_alt.compact(isa, d, &scratch.r2, tukey);
+        // MAGSAC++'s LM weighs the points by their σ-consensus++ weights
+        if let Some(sigma_band) = sigma_band {
+            scratch.inl_alt.compact(isa, d, &scratch.r2, sigma_band);
+        } else {
+            scratch.inl_alt.compact(isa, d, &scratch.r2, tukey);
+        }
         if let Some(hl) = lm_forward(isa, &scratch.inl_alt, &hn, POLISH_LM_ITERATIONS) {
             // keep the polished model unless it loses more than 1 % of the inliers (points
             // at the threshold come and go)
