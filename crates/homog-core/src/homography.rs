@@ -242,11 +242,28 @@ impl Homography {
         // UTM metres, offsets 10⁶ times the data's extent) the cofactors' 2×2 differences
         // cancel to a few digits, while LU keeps the inverse map at round-off of the data.
         let inv = self.m.lu().try_inverse()?;
-        let normalization = match self.normalization {
-            Normalization::Unnormalized => Normalization::H33,
-            n => n,
-        };
-        self_normalized(inv, normalization)
+        if !inv.iter().all(|v| v.is_finite()) || !(inv.amax() > 0.0) {
+            return None;
+        }
+        // The inverse of an accepted map is a map: no second singularity test. Judged on the
+        // inverse's own entries it would measure the round-off of the inversion, and a map
+        // between two far-off frames (offsets of 10⁷ at a scale of 10⁻³) passes it while its
+        // inverse does not.
+        let (inv, n) = scaled_for_norm(&inv);
+        Some(match self.normalization {
+            Normalization::UnitNorm => Homography {
+                m: unit_norm(&inv),
+                normalization: Normalization::UnitNorm,
+            },
+            _ if inv.m33.abs() >= H33_RELATIVE_TOLERANCE * n => Homography {
+                m: inv / inv.m33,
+                normalization: Normalization::H33,
+            },
+            _ => Homography {
+                m: unit_norm(&inv),
+                normalization: Normalization::UnitNorm,
+            },
+        })
     }
 
     /// Composition `self ∘ first`: the map that applies `first`, then `self` (matrix
@@ -417,6 +434,29 @@ pub(crate) fn normalize_matrix(m: &Matrix3<f64>) -> Result<(Matrix3<f64>, Normal
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_inverse_of_a_map_between_far_off_frames_exists_and_maps_back() {
+        // x_dst = (1e7, 2e7) + P · (x_src − (7e6, 1.3e7)) / 1e-3: both frames far from the
+        // origin, the source in units 1000× finer than the destination's
+        let t = |a: f64, b: f64, s: f64| Matrix3::new(s, 0.0, a, 0.0, s, b, 0.0, 0.0, 1.0);
+        let p = Matrix3::new(1.1, 0.05, 3.0, -0.02, 0.95, -4.0, 2e-4, -1e-4, 1.0);
+        let src_frame = t(7e6, 1.3e7, 1e-3);
+        let m = t(1e7, 2e7, 1.0) * p * src_frame.try_inverse().unwrap();
+        let h = Homography::from_matrix(m).unwrap();
+        let inv = h.inverse().expect("the inverse of an accepted map");
+        for (u, v) in [(0.0, 0.0), (640.0, 360.0), (1280.0, 0.0), (0.0, 720.0)] {
+            let x = src_frame * nalgebra::Vector3::new(u, v, 1.0);
+            let q = Point2::new(x.x, x.y);
+            let back = inv.map(h.map(q));
+            // the raw matrix at these offsets resolves the map to a few 1e-13 of the
+            // coordinates' magnitude (its entries cancel to that), not to their ulp
+            assert!(
+                (back - q).norm() < 1e-12 * q.coords.norm(),
+                "{q:?} -> {back:?}"
+            );
+        }
+    }
 
     #[test]
     fn tiny_h33_falls_back_to_unit_norm() {
