@@ -429,7 +429,7 @@ mod tests {
             })
             .collect();
         for scorer_t2 in [1.0, 0.5] {
-            let sc = super::super::scorer::MagsacScorer {
+            let sc = super::super::scorer::TukeyScorer {
                 threshold_sq: scorer_t2,
             };
             let (mut a, mut b) = (Inliers::default(), Inliers::default());

@@ -8,7 +8,7 @@
 //! | data | `prepare.rs` | the scrambled row order (a Weyl walk), the Hartley-normalised SoA rows: a moments pass, then one normalising pass (SSE2 and AVX2 beside the portable code) |
 //! | sampler | `sampler.rs` | `UniformSampler` (seeded), `ProsacSampler` (quality-sorted), the seeded [`Rng`] |
 //! | minimal solver + sample checks | `solvers/minimal.rs` | closed form, collinearity + orientation |
-//! | scorer | `scorer.rs`, `lmeds.rs` | `RansacScorer`, `MsacScorer` (default), `MagsacScorer`; [`LmedsScorer`] (median, its own search loop) |
+//! | scorer | `scorer.rs`, `lmeds.rs` | `RansacScorer`, `MsacScorer` (default), `TukeyScorer`; [`LmedsScorer`] (median, its own search loop) |
 //! | verification | `sprt.rs`, `kernel.rs` | SPRT; the scoring kernel with the exact early bail |
 //! | the loop | `driver.rs` | `hypothesise_and_verify`: sample, solve, score, verify, LO, terminate |
 //! | local optimisation | `local_opt.rs` | the weighted DLT refit (normal matrix from moment sums, inverse iteration) of LO and the polish |

@@ -21,7 +21,7 @@ use super::lm::lm_forward;
 use super::local_opt::{normal_matrix, refit};
 use super::prepare::Scramble;
 use super::report::{Degeneracy, StopReason};
-use super::scorer::{MagsacScorer, Scorer};
+use super::scorer::{Scorer, TukeyScorer};
 use super::sigma_consensus::{irls as sigma_irls, SigmaConsensusScorer};
 use super::workspace::Scratch;
 use crate::error::{Error, Result};
@@ -196,7 +196,7 @@ pub(crate) fn polish<S: Scorer>(
     // 4. LM
     if setup.refine {
         // LM on the points within LM_WIDTH·t, Tukey-weighted (see LM_WIDTH), into `inl_alt`
-        let tukey = MagsacScorer {
+        let tukey = TukeyScorer {
             threshold_sq: LM_WIDTH * LM_WIDTH * scorer.threshold_sq(),
         };
         // MAGSAC++'s LM weighs the points by their σ-consensus++ weights

@@ -3,10 +3,10 @@
 //!
 //! * `RansacScorer` — 0 for an inlier, 1 for an outlier (the classic inlier count).
 //! * `MsacScorer` — `min(r², t²)` (Torr & Zisserman 2000, truncated quadratic).
-//! * `MagsacScorer` — MSAC marginalised over the noise scale σ ∈ (0, t] (the σ-consensus
-//!   idea of Barath et al., MAGSAC/MAGSAC++, in closed form): with `ρ = r / t`,
-//!   `cost = t² · (2ρ − ρ²)` for `ρ < 1`, `t²` beyond. It needs no hard inlier/outlier
-//!   decision inside the threshold, so the polish weights points by how well they fit.
+//! * `TukeyScorer` — with `ρ = r / t`, `cost = t² · (2ρ − ρ²)` for `ρ < 1`, `t²` beyond, and
+//!   Tukey's biweight `(1 − ρ²)²` as the weight of a point: the weights of the default
+//!   polish's LM (over a band of 2 thresholds). The `magsac` method's MAGSAC++ quality and
+//!   weights are `sigma_consensus.rs`'s `SigmaConsensusScorer`.
 
 /// Per-correspondence cost of a squared residual.
 pub(crate) trait Scorer: Copy + Send + Sync {
@@ -76,14 +76,14 @@ impl Scorer for MsacScorer {
     }
 }
 
-/// σ-marginalised MSAC (MAGSAC-style), see the module docs.
+/// Soft cost with Tukey-biweight weights, see the module docs.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct MagsacScorer {
-    /// `t²` (t = σ_max).
+pub(crate) struct TukeyScorer {
+    /// `t²` (the band's edge: weight and cost reach 0 and t² there).
     pub(crate) threshold_sq: f64,
 }
 
-impl Scorer for MagsacScorer {
+impl Scorer for TukeyScorer {
     const HARD: bool = false;
     #[inline(always)]
     fn cost(&self, r2: f64) -> f64 {
@@ -117,7 +117,7 @@ mod tests {
     fn costs_are_continuous_at_the_threshold_and_nan_is_an_outlier() {
         let t2 = 9.0;
         let m = MsacScorer { threshold_sq: t2 };
-        let g = MagsacScorer { threshold_sq: t2 };
+        let g = TukeyScorer { threshold_sq: t2 };
         assert!((g.cost(t2 * (1.0 - 1e-12)) - t2).abs() < 1e-5);
         assert_eq!(m.cost(f64::NAN), t2);
         assert_eq!(g.cost(f64::NAN), t2);
