@@ -60,6 +60,7 @@ mod types;
 /// Needs the `image` feature (default on); rows run in parallel with the `rayon` feature.
 #[cfg(feature = "image")]
 pub mod warp;
+mod well_posed;
 
 /// The linear-algebra crate of the public API ([`Homography::from_matrix`] takes a
 /// [`nalgebra::Matrix3`], [`Refinement::covariance`] is a nalgebra matrix): re-exported so that

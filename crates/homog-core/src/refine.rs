@@ -317,7 +317,7 @@ pub fn refine_homography(
     validate_options(opts)?;
     // fewer than 4 distinct pairs or a collinear side leave H undetermined: LM would return
     // an arbitrary matrix of the solution family as if it were the answer
-    crate::types::check_well_posed(src, dst, 4)?;
+    crate::well_posed::check_well_posed(src, dst, 4)?;
     let ts = Similarity::hartley(src, None)
         .ok_or_else(|| Error::degenerate("all source points coincide"))?;
     let td = Similarity::hartley(dst, None)

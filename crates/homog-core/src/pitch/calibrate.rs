@@ -15,14 +15,13 @@
 //!   the ground) passes through or next to the clicked region, or whose normalised `H` is
 //!   nearly singular, is too close to degenerate to trust.
 
-use nalgebra::Vector3;
+use nalgebra::{DMatrix, SVector, Vector3};
 
 use crate::error::{Error, Result};
 use crate::estimate::estimate_homography;
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::pitch::model::{Marking, Pitch};
-use crate::pitch::uncertainty::{self, UncertaintyMethod};
 use crate::refine::{refine_homography, Matrix9, RefineOptions};
 use crate::robust::RobustOptions;
 use crate::solvers::{homography_4pt, homography_dlt};
@@ -287,7 +286,7 @@ pub fn calibrate_pitch(clicks: &[Click], options: &CalibrationOptions) -> Result
         .filter(|(_, i)| **i)
         .map(|((p, q), _)| (*p, *q))
         .unzip();
-    let cov_unit = uncertainty::homography_covariance_unit(&h, &ps)?;
+    let cov_unit = homography_covariance_unit(&h, &ps)?;
     let mut cal = PitchCalibration {
         h,
         h_inv,
@@ -300,7 +299,7 @@ pub fn calibrate_pitch(clicks: &[Click], options: &CalibrationOptions) -> Result
         cov_unit,
         front_sign,
     };
-    cal.uncertainty = uncertainty::choose_method(&cal, &qs);
+    cal.uncertainty = choose_method(&cal, &qs);
     Ok(cal)
 }
 
@@ -502,6 +501,91 @@ impl PitchCalibration {
         self.options
             .player_sigma_px
             .unwrap_or(self.options.sigma_px)
+    }
+}
+
+/// How intervals are computed (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum UncertaintyMethod {
+    /// The module's rule: sampling at exactly 4 landmarks or for a non-linear quantity, first
+    /// order otherwise.
+    #[default]
+    Auto,
+    /// First-order propagation.
+    FirstOrder,
+    /// Monte Carlo sampling of the clicks in image space.
+    Sampled,
+}
+
+impl UncertaintyMethod {
+    /// The name used in reports: `"auto"`, `"first_order"`, `"sampled"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            UncertaintyMethod::Auto => "auto",
+            UncertaintyMethod::FirstOrder => "first_order",
+            UncertaintyMethod::Sampled => "sampled",
+        }
+    }
+}
+
+/// The covariance of row-major `vec(H)` for 1 px of landmark click noise (module docs), from
+/// the landmarks' pitch points.
+pub(crate) fn homography_covariance_unit(h: &Homography, pitch: &[Point2]) -> Result<Matrix9> {
+    let m = h.matrix();
+    let n = pitch.len();
+    let mut j = DMatrix::<f64>::zeros(2 * n, 9);
+    for (i, p) in pitch.iter().enumerate() {
+        let pv = Vector3::new(p.x, p.y, 1.0);
+        let q = m * pv;
+        let (u, v) = (q.x / q.z, q.y / q.z);
+        for k in 0..3 {
+            j[(2 * i, k)] = pv[k] / q.z;
+            j[(2 * i, 6 + k)] = -u * pv[k] / q.z;
+            j[(2 * i + 1, 3 + k)] = pv[k] / q.z;
+            j[(2 * i + 1, 6 + k)] = -v * pv[k] / q.z;
+        }
+    }
+    let mut d = [0.0f64; 9];
+    for (c, dc) in d.iter_mut().enumerate() {
+        let norm = j.column(c).norm();
+        *dc = if norm > 0.0 { 1.0 / norm } else { 1.0 };
+        j.column_mut(c).scale_mut(*dc);
+    }
+    // J = Q·R: R (9×9) has J's singular values and right singular vectors, at a fraction of
+    // the cost of decomposing the tall J itself. The 8 largest singular values are kept (with
+    // 2N = 8 rows there are only 8; above, the 9th is the scale of H).
+    let m = if j.nrows() > 9 { j.qr().r() } else { j };
+    let svd = m.svd(false, true);
+    let vt = svd.v_t.ok_or(Error::Numerical {
+        stage: "covariance",
+    })?;
+    let s = &svd.singular_values;
+    // Order the singular values; drop the smallest (the scale of H).
+    let mut idx: Vec<usize> = (0..s.len()).collect();
+    idx.sort_by(|a, b| s[*b].total_cmp(&s[*a]));
+    let smax = s[idx[0]];
+    let s8 = s[idx[7]];
+    if !(s8 > 1e-10 * smax) {
+        return Err(Error::degenerate(format!(
+            "near-degenerate view: the landmarks barely constrain the homography (singular value \
+             ratio {:.1e})",
+            s8 / smax
+        )));
+    }
+    let mut c = Matrix9::zeros();
+    for &k in &idx[..8] {
+        let vk = SVector::<f64, 9>::from_fn(|r, _| vt[(k, r)] * d[r]);
+        c += vk * vk.transpose() / (s[k] * s[k]);
+    }
+    Ok(c)
+}
+
+/// The automatic method at calibration time: sampling at exactly 4 landmarks.
+pub(crate) fn choose_method(cal: &PitchCalibration, landmarks_px: &[Point2]) -> UncertaintyMethod {
+    match cal.options.uncertainty {
+        UncertaintyMethod::Auto if landmarks_px.len() == 4 => UncertaintyMethod::Sampled,
+        UncertaintyMethod::Auto => UncertaintyMethod::FirstOrder,
+        m => m,
     }
 }
 

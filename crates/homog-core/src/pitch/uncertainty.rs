@@ -32,12 +32,11 @@
 //!   changes fastest; if the second-order term `|f(H+δ) + f(H−δ) − 2f(H)| / 2` exceeds
 //!   [`NONLINEARITY_MAX`] of the first-order change, that quantity is sampled.
 
-use nalgebra::{DMatrix, Matrix2, Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector3};
 
 use crate::error::{Error, Result};
-use crate::homography::Homography;
 use crate::pitch::calibrate::PitchCalibration;
-use crate::refine::Matrix9;
+pub use crate::pitch::calibrate::UncertaintyMethod;
 use crate::robust::Rng;
 use crate::solvers::{homography_dlt, solve_4pt};
 use crate::types::Point2;
@@ -48,30 +47,6 @@ pub const NONLINEARITY_MAX: f64 = 0.2;
 
 /// The 97.5 % quantile of the standard normal distribution.
 pub const Z95: f64 = 1.959963984540054;
-
-/// How intervals are computed (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum UncertaintyMethod {
-    /// The module's rule: sampling at exactly 4 landmarks or for a non-linear quantity, first
-    /// order otherwise.
-    #[default]
-    Auto,
-    /// First-order propagation.
-    FirstOrder,
-    /// Monte Carlo sampling of the clicks in image space.
-    Sampled,
-}
-
-impl UncertaintyMethod {
-    /// The name used in reports: `"auto"`, `"first_order"`, `"sampled"`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            UncertaintyMethod::Auto => "auto",
-            UncertaintyMethod::FirstOrder => "first_order",
-            UncertaintyMethod::Sampled => "sampled",
-        }
-    }
-}
 
 /// A measured value with its standard deviation and 95 % interval (same unit as the value).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,67 +68,6 @@ pub struct Position {
     pub xy: Point2,
     /// Its covariance (m², first order through `H` and the click).
     pub covariance: Matrix2<f64>,
-}
-
-/// The covariance of row-major `vec(H)` for 1 px of landmark click noise (module docs), from
-/// the landmarks' pitch points.
-pub(crate) fn homography_covariance_unit(h: &Homography, pitch: &[Point2]) -> Result<Matrix9> {
-    let m = h.matrix();
-    let n = pitch.len();
-    let mut j = DMatrix::<f64>::zeros(2 * n, 9);
-    for (i, p) in pitch.iter().enumerate() {
-        let pv = Vector3::new(p.x, p.y, 1.0);
-        let q = m * pv;
-        let (u, v) = (q.x / q.z, q.y / q.z);
-        for k in 0..3 {
-            j[(2 * i, k)] = pv[k] / q.z;
-            j[(2 * i, 6 + k)] = -u * pv[k] / q.z;
-            j[(2 * i + 1, 3 + k)] = pv[k] / q.z;
-            j[(2 * i + 1, 6 + k)] = -v * pv[k] / q.z;
-        }
-    }
-    let mut d = [0.0f64; 9];
-    for (c, dc) in d.iter_mut().enumerate() {
-        let norm = j.column(c).norm();
-        *dc = if norm > 0.0 { 1.0 / norm } else { 1.0 };
-        j.column_mut(c).scale_mut(*dc);
-    }
-    // J = Q·R: R (9×9) has J's singular values and right singular vectors, at a fraction of
-    // the cost of decomposing the tall J itself. The 8 largest singular values are kept (with
-    // 2N = 8 rows there are only 8; above, the 9th is the scale of H).
-    let m = if j.nrows() > 9 { j.qr().r() } else { j };
-    let svd = m.svd(false, true);
-    let vt = svd.v_t.ok_or(Error::Numerical {
-        stage: "covariance",
-    })?;
-    let s = &svd.singular_values;
-    // Order the singular values; drop the smallest (the scale of H).
-    let mut idx: Vec<usize> = (0..s.len()).collect();
-    idx.sort_by(|a, b| s[*b].total_cmp(&s[*a]));
-    let smax = s[idx[0]];
-    let s8 = s[idx[7]];
-    if !(s8 > 1e-10 * smax) {
-        return Err(Error::degenerate(format!(
-            "near-degenerate view: the landmarks barely constrain the homography (singular value \
-             ratio {:.1e})",
-            s8 / smax
-        )));
-    }
-    let mut c = Matrix9::zeros();
-    for &k in &idx[..8] {
-        let vk = SVector::<f64, 9>::from_fn(|r, _| vt[(k, r)] * d[r]);
-        c += vk * vk.transpose() / (s[k] * s[k]);
-    }
-    Ok(c)
-}
-
-/// The automatic method at calibration time: sampling at exactly 4 landmarks.
-pub(crate) fn choose_method(cal: &PitchCalibration, landmarks_px: &[Point2]) -> UncertaintyMethod {
-    match cal.options.uncertainty {
-        UncertaintyMethod::Auto if landmarks_px.len() == 4 => UncertaintyMethod::Sampled,
-        UncertaintyMethod::Auto => UncertaintyMethod::FirstOrder,
-        m => m,
-    }
 }
 
 /// Ground position and its first-order derivatives for one image point.
@@ -420,6 +334,7 @@ impl PitchCalibration {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::homography::Homography;
     use crate::pitch::calibrate::{calibrate_pitch, CalibrationOptions, Click};
 
     fn setup(n: usize, method: UncertaintyMethod) -> (Homography, PitchCalibration) {

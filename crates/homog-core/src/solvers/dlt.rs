@@ -82,7 +82,7 @@ pub fn homography_dlt_with(
 ) -> Result<Homography> {
     dlt_diagnostics(src, dst, weights, backend)
         .map(|r| r.0)
-        .map_err(|e| crate::types::explain_degenerate(src, dst, 4, e))
+        .map_err(|e| crate::well_posed::explain_degenerate(src, dst, 4, e))
 }
 
 /// The DLT with its singular values (descending, of the normalised design matrix).

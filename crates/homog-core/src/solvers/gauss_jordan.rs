@@ -55,7 +55,7 @@ impl SeedSolution {
 /// assert!((sol.scales[0] - 0.44800559525716377).abs() < 1e-10);
 /// ```
 pub fn homography_gauss_jordan(src: &[Point2], dst: &[Point2]) -> Result<SeedSolution> {
-    solve_seed_form(src, dst).map_err(|e| crate::types::explain_degenerate(src, dst, 4, e))
+    solve_seed_form(src, dst).map_err(|e| crate::well_posed::explain_degenerate(src, dst, 4, e))
 }
 
 fn solve_seed_form(src: &[Point2], dst: &[Point2]) -> Result<SeedSolution> {

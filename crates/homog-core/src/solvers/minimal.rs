@@ -170,7 +170,7 @@ pub fn solve_4pt(s: &[[f64; 2]; 4], d: &[[f64; 2]; 4]) -> Result<[f64; 9], Sampl
 /// assert!(homography_4pt(&line, &d).is_err());
 /// ```
 pub fn homography_4pt(src: &[Point2], dst: &[Point2]) -> Result<Homography> {
-    solve_exact_4(src, dst).map_err(|e| crate::types::explain_degenerate(src, dst, 4, e))
+    solve_exact_4(src, dst).map_err(|e| crate::well_posed::explain_degenerate(src, dst, 4, e))
 }
 
 fn solve_exact_4(src: &[Point2], dst: &[Point2]) -> Result<Homography> {
