@@ -31,6 +31,7 @@ mod names;
 mod opencv;
 mod pictures;
 mod pitch;
+mod pitch_classes;
 mod refine;
 mod result;
 mod robot;
@@ -49,6 +50,7 @@ fn _homog(m: &Bound<'_, PyModule>) -> PyResult<()> {
     refine::register(m)?;
     result::register(m)?;
     robust::register(m)?;
+    opencv::register(m)?;
     pitch::register(m)?;
     pictures::register(m)?;
     robot::register(m)?;

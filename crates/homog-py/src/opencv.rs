@@ -334,3 +334,9 @@ fn all_points(
         .collect();
     Ok((h.to_rows(), within))
 }
+
+/// Add `find_homography` to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(find_homography, m)?)?;
+    Ok(())
+}

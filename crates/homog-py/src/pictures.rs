@@ -22,7 +22,7 @@ use pyo3::types::PyDict;
 
 use crate::convert;
 use crate::errors::to_py_err;
-use crate::pitch::{PitchCalibration, PyPitch};
+use crate::pitch_classes::{PitchCalibration, PyPitch};
 
 /// A frame argument: a path (`str` or `os.PathLike`) read with the core's limited reader, or
 /// an (H, W, 3) uint8 array.

@@ -1,5 +1,6 @@
 //! Robust estimation: `estimate_homography` and `estimate_homography_batch` (worker threads,
-//! GIL released while solving). `find_homography` (OpenCV's signature) is in `opencv.rs`.
+//! GIL released while solving). `find_homography` (OpenCV's signature) is in `opencv.rs`, which
+//! builds on this file's `Call`.
 //!
 //! The keyword names are exactly `RobustOptions::FIELD_NAMES` and the defaults come from
 //! `RobustOptions::default()`; the `text_signature`s repeat them for `help()` and
@@ -514,7 +515,6 @@ fn _robust_option_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// Add the functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(estimate_homography, m)?)?;
-    m.add_function(wrap_pyfunction!(crate::opencv::find_homography, m)?)?;
     m.add_function(wrap_pyfunction!(estimate_homography_batch, m)?)?;
     // private helpers for the tests: `setattr` keeps them out of `__all__`
     m.setattr(
