@@ -14,21 +14,13 @@ use anyhow::{anyhow, bail, Context, Result};
 use homog_core::synth::Problem;
 use homog_core::{estimate_homography, homography_gauss_jordan, Point2, RobustOptions};
 
+use crate::cmd::demo_section::{Section, BUILD};
 use crate::cmd::Status;
 use crate::input::{parse_homography, Plan, Table};
 use crate::output;
 
 const BOSTONLIB_PTS: &str = include_str!("../../../../tests/data/homogr/BostonLib_pts.txt");
 const BOSTONLIB_MODEL: &str = include_str!("../../../../tests/data/homogr/BostonLib_model.txt");
-
-type Section = fn(&mut dyn Write) -> Result<()>;
-
-/// Said after a timing: debug builds are several times slower than release builds.
-pub(crate) const BUILD: &str = if cfg!(debug_assertions) {
-    " (debug build)"
-} else {
-    ""
-};
 
 /// The report's sections, in order.
 const SECTIONS: [Section; 5] = [

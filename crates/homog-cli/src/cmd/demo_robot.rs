@@ -12,6 +12,8 @@ use homog_core::robot::render::RobotScene;
 use homog_core::robot::{CalibrationOptions, CameraPose, Intrinsics};
 use image::DynamicImage;
 
+use crate::cmd::demo_section::BUILD;
+
 const RADIUS_MM: f64 = 180.0;
 const ROBOT_HEIGHT_MM: f64 = 200.0;
 const FOCAL_PX: f64 = 380.0;
@@ -112,7 +114,7 @@ pub fn section(w: &mut dyn Write) -> Result<()> {
         images.len(),
         timings[0].as_secs_f64() * 1e3,
         timings[1].as_secs_f64() * 1e3,
-        crate::cmd::demo::BUILD,
+        BUILD,
     )?;
     Ok(())
 }

@@ -26,6 +26,8 @@ use homog_core::Point2;
 use image::Rgb;
 use serde_json::json;
 
+use crate::cmd::demo_section::BUILD;
+
 /// The four landmarks clicked in the 4-landmark case: the right penalty area's corners (all
 /// visible from the demo's camera).
 const FOUR: [&str; 4] = [
@@ -34,13 +36,6 @@ const FOUR: [&str; 4] = [
     "right_penalty_area_bottom_goal_line",
     "right_penalty_area_top_goal_line",
 ];
-
-/// Said after a timing: debug builds are several times slower than release builds.
-const BUILD: &str = if cfg!(debug_assertions) {
-    " (debug build)"
-} else {
-    ""
-};
 
 /// Where the demo writes its pictures.
 fn out_dir() -> PathBuf {

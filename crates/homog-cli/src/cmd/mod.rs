@@ -5,6 +5,7 @@ pub mod batch;
 pub mod compose;
 pub mod demo;
 pub mod demo_robot;
+pub mod demo_section;
 pub mod demo_tira_teima;
 pub mod invert;
 pub mod offside;
