@@ -15,6 +15,7 @@
 mod cli;
 mod cmd;
 mod config;
+mod image_files;
 mod output;
 mod serve;
 

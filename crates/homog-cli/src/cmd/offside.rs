@@ -14,8 +14,8 @@ use homog_core::Point2;
 use image::DynamicImage;
 use serde_json::{json, Value};
 
-use crate::cmd::warp::save_image;
 use crate::cmd::Status;
+use crate::image_files::{load_image, save_image};
 use crate::output::{stdout, write_json};
 use crate::scene::{read_scene, Scene};
 
@@ -195,7 +195,7 @@ pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
     }
     let needs_frame = args.draw.is_some() || args.snap;
     let frame = match (&scene.frame, needs_frame || args.birds_eye.is_some()) {
-        (Some(path), true) => Some(crate::cmd::warp::load_image(path)?.to_rgb8()),
+        (Some(path), true) => Some(load_image(path)?.to_rgb8()),
         (None, true) if needs_frame => {
             return Err(anyhow!(
                 "{}: --draw and --snap need the scene's \"frame\" (the image the clicks are on)",

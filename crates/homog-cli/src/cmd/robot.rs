@@ -231,7 +231,7 @@ fn draw_all(
             .map_or_else(|| "image".into(), |s| s.to_string_lossy().into_owned());
         let out = dir.join(format!("{stem}_detected.png"));
         let drawn = image::DynamicImage::ImageRgb8(draw_detection(img, det));
-        crate::cmd::warp::save_image(&drawn, &out)?;
+        crate::image_files::save_image(&drawn, &out)?;
     }
     Ok(())
 }
