@@ -5,6 +5,11 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+pub mod offside;
+pub mod pitch;
+pub mod robot;
+pub mod serve;
+
 const TOP_AFTER_HELP: &str = "\
 Convention: x_dst ~ H · x_src (row-major 3×3, pixels; origin at the centre of the top-left
 pixel, x right, y down). FILE may be '-' or omitted for standard input.
@@ -133,15 +138,15 @@ pub enum Command {
     #[command(after_help = DEMO_AFTER_HELP)]
     Demo,
     /// The football pitch model: list its named landmarks.
-    Pitch(crate::cmd::pitch::PitchArgs),
+    Pitch(crate::cli::pitch::PitchArgs),
     /// Tira-teima: calibrate a broadcast frame from a scene file and judge offside (Law 11).
-    Offside(crate::cmd::offside::OffsideArgs),
+    Offside(crate::cli::offside::OffsideArgs),
     /// Tira-teima: distances on the pitch between clicked ground points of a scene file.
-    Distance(crate::cmd::offside::DistanceArgs),
+    Distance(crate::cli::offside::DistanceArgs),
     /// Fixed-camera calibration from a cylindrical robot: calibrate, locate, map.
-    Robot(crate::cmd::robot::RobotArgs),
+    Robot(crate::cli::robot::RobotArgs),
     /// Tira-teima in a browser: a local web page over the same calibration and offside.
-    Serve(crate::cmd::serve::ServeArgs),
+    Serve(crate::cli::serve::ServeArgs),
 }
 
 /// Estimation method.

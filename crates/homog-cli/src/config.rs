@@ -278,15 +278,15 @@ pub enum Config {
     /// `homog demo`.
     Demo,
     /// `homog pitch …` (resolved in `cmd/pitch.rs`).
-    Pitch(crate::cmd::pitch::PitchArgs),
+    Pitch(crate::cli::pitch::PitchArgs),
     /// `homog offside` (resolved in `cmd/offside.rs`).
-    Offside(crate::cmd::offside::OffsideArgs),
+    Offside(crate::cli::offside::OffsideArgs),
     /// `homog distance` (resolved in `cmd/offside.rs`).
-    Distance(crate::cmd::offside::DistanceArgs),
+    Distance(crate::cli::offside::DistanceArgs),
     /// `homog robot …` (resolved in `cmd/robot.rs`).
-    Robot(crate::cmd::robot::RobotArgs),
+    Robot(crate::cli::robot::RobotArgs),
     /// `homog serve` (resolved in `cmd/serve.rs`).
-    Serve(crate::cmd::serve::ServeArgs),
+    Serve(crate::cli::serve::ServeArgs),
 }
 
 fn columns(c: Option<&Vec<String>>) -> Option<Vec<Column>> {
