@@ -16,6 +16,7 @@ mod cli;
 mod cmd;
 mod config;
 mod image_files;
+mod offside_json;
 mod output;
 mod serve;
 

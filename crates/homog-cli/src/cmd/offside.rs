@@ -7,94 +7,15 @@ use anyhow::{anyhow, bail, Context, Result};
 use homog_core::pitch::birds_eye::{birds_eye, BirdsEyeOptions};
 use homog_core::pitch::overlay::Overlay;
 use homog_core::pitch::snap::{snap_calibration, SnapOptions};
-use homog_core::pitch::{calibrate_pitch, Measurement, OffsideResult, PitchCalibration};
-use homog_core::Point2;
 use image::DynamicImage;
 use serde_json::{json, Value};
 
 use crate::cli::offside::{DistanceArgs, OffsideArgs};
 use crate::cmd::Status;
 use crate::image_files::{load_image, save_image};
+use crate::offside_json::{calibrate, calibration_json, distances_json, verdict_json};
 use crate::output::{stdout, write_json};
-use crate::scene::{read_scene, Scene};
-
-fn measurement(m: &Measurement) -> Value {
-    json!({"value": m.value, "std": m.std, "ci95": [m.ci95.0, m.ci95.1], "method": m.method.as_str()})
-}
-
-fn xy(p: Point2) -> Value {
-    json!([p.x, p.y])
-}
-
-pub(crate) fn calibrate(scene: &Scene) -> Result<PitchCalibration> {
-    calibrate_pitch(&scene.clicks, &scene.options)
-        .with_context(|| format!("{}: calibration", scene.name))
-}
-
-pub(crate) fn calibration_json(scene: &Scene, cal: &PitchCalibration) -> Value {
-    let clicks: Vec<Value> = cal
-        .clicks
-        .iter()
-        .zip(&cal.residuals_px)
-        .zip(&cal.inliers)
-        .map(|((c, r), inl)| {
-            json!({"landmark": c.name, "pitch": xy(c.pitch), "px": xy(c.image),
-                   "residual_px": r, "inlier": inl})
-        })
-        .collect();
-    let n = cal.inliers.iter().filter(|i| **i).count();
-    let method = match (scene.options.method, n) {
-        (homog_core::pitch::CalibrationMethod::Robust, _) => "robust",
-        (_, 4) => "exact",
-        _ => "least_squares",
-    };
-    json!({
-        "H": cal.h.to_rows(),
-        "normalization": cal.h.normalization().as_str(),
-        "method": method,
-        "num_clicks": cal.clicks.len(),
-        "rms_px": cal.rms_px,
-        "sigma_px": scene.options.sigma_px,
-        "player_sigma_px": cal.player_sigma_px(),
-        "uncertainty": cal.uncertainty.as_str(),
-        "clicks": clicks,
-    })
-}
-
-pub(crate) fn verdict_json(px: Point2, r: &OffsideResult) -> Value {
-    let defender = match r.defined_by {
-        homog_core::pitch::LineDefinedBy::Defender(i) => Some(i),
-        _ => None,
-    };
-    json!({
-        "attacker_px": xy(px),
-        "attacker": xy(r.attacker),
-        "offside": r.offside,
-        "margin": measurement(&r.margin),
-        "too_close_to_call": r.too_close_to_call,
-        "defined_by": r.defined_by.label(),
-        "defining_defender": defender,
-        "line_x": r.line_x,
-        "line_image": [xy(r.line_image[0]), xy(r.line_image[1])],
-    })
-}
-
-pub(crate) fn distances_json(scene: &Scene, cal: &PitchCalibration) -> Result<Vec<Value>> {
-    scene
-        .distances
-        .iter()
-        .map(|d| {
-            let m = cal
-                .distance(d.from, d.to)
-                .with_context(|| format!("{}: distance \"{}\"", scene.name, d.name))?;
-            let mut v = measurement(&m);
-            if let Some(o) = v.as_object_mut() {
-                o.insert("name".into(), json!(d.name));
-            }
-            Ok(v)
-        })
-        .collect()
-}
+use crate::scene::read_scene;
 
 /// Run `homog offside`.
 pub fn run_offside(args: &OffsideArgs) -> Result<Status> {

@@ -12,7 +12,7 @@ use homog_core::pitch::{Attacking, OffsideResult, Pitch, PitchCalibration};
 use image::{ImageFormat, Rgb, RgbImage};
 use serde_json::{json, Value};
 
-use crate::cmd::offside::{calibrate, calibration_json, distances_json, verdict_json};
+use crate::offside_json::{calibrate, calibration_json, distances_json, verdict_json};
 use crate::scene::{parse_scene, Scene};
 use crate::serve::assets::{asset, DEMO_SCENE};
 use crate::serve::frames::{Frames, MAX_UPLOAD_BYTES};
