@@ -15,6 +15,7 @@
 mod cli;
 mod cmd;
 mod config;
+mod exit;
 mod image_files;
 mod offside_json;
 mod output;
@@ -27,38 +28,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-/// True when the error is a write to a closed pipe.
-fn is_broken_pipe(err: &anyhow::Error) -> bool {
-    err.chain().any(|c| {
-        c.downcast_ref::<io::Error>()
-            .is_some_and(|e| e.kind() == io::ErrorKind::BrokenPipe)
-    })
-}
-
-/// The exit code of an error: 0 for a broken pipe, 1 for a core "no model" error, else 2.
-pub fn exit_code_of(err: &anyhow::Error) -> u8 {
-    if is_broken_pipe(err) {
-        return 0;
-    }
-    let no_model = err.chain().any(|c| {
-        c.downcast_ref::<homog_core::Error>()
-            .is_some_and(homog_core::Error::is_no_model)
-    });
-    if no_model {
-        1
-    } else {
-        2
-    }
-}
-
-/// Messages are one line.
-fn one_line(msg: &str) -> String {
-    msg.split(['\n', '\r'])
-        .map(str::trim)
-        .filter(|l| !l.is_empty())
-        .collect::<Vec<_>>()
-        .join(" ")
-}
+use exit::{exit_code_of, one_line};
 
 /// clap's own error, as one line (help and version are printed as clap formats them).
 fn clap_exit(e: &clap::Error) -> ExitCode {
@@ -105,34 +75,5 @@ fn main() -> ExitCode {
             }
             ExitCode::from(code)
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use anyhow::Context;
-
-    #[test]
-    fn exit_codes() {
-        let no_model = anyhow::Error::new(homog_core::Error::NoConsensus {
-            iterations: 5,
-            needed: 5,
-        });
-        assert_eq!(exit_code_of(&no_model), 1);
-        let degenerate: anyhow::Result<()> =
-            Err(homog_core::Error::Degenerate { reason: "x".into() }.into());
-        assert_eq!(exit_code_of(&degenerate.context("pts.txt").unwrap_err()), 1);
-        let few = anyhow::Error::new(homog_core::Error::TooFewPoints { needed: 4, got: 3 });
-        assert_eq!(exit_code_of(&few), 2);
-        assert_eq!(exit_code_of(&anyhow::anyhow!("pts.txt:3: bad")), 2);
-        let pipe =
-            anyhow::Error::new(io::Error::from(io::ErrorKind::BrokenPipe)).context("writing");
-        assert_eq!(exit_code_of(&pipe), 0);
-    }
-
-    #[test]
-    fn messages_are_one_line() {
-        assert_eq!(one_line("a\n  b\r\n\nc"), "a b c");
     }
 }

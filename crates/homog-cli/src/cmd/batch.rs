@@ -18,7 +18,7 @@ use serde_json::{Map, Value};
 use crate::cli::MethodArg;
 use crate::cmd::{solve, Status};
 use crate::config::{BatchConfig, MethodSpec, Naming, Solver};
-use crate::exit_code_of;
+use crate::exit::exit_code_of;
 use crate::input::{check_lengths, numbers_of, points_of};
 use crate::output::{self, SolveReport};
 

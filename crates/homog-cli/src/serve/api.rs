@@ -42,7 +42,7 @@ impl Reply {
 
     /// `{"error": "…one line…"}` with this status.
     pub fn error(status: u16, msg: &str) -> Reply {
-        Reply::json(status, &json!({"error": crate::one_line(msg)}))
+        Reply::json(status, &json!({"error": crate::exit::one_line(msg)}))
     }
 
     fn bytes(content_type: &'static str, body: Vec<u8>) -> Reply {
@@ -64,7 +64,7 @@ impl Reply {
 /// A failed request: 422 when the input is valid but gives no model (as `homog offside`'s
 /// exit 1: degenerate landmarks, near-degenerate view), 400 otherwise (exit 2).
 fn failure(err: &anyhow::Error) -> Reply {
-    let status = if crate::exit_code_of(err) == 1 {
+    let status = if crate::exit::exit_code_of(err) == 1 {
         422
     } else {
         400
