@@ -2,175 +2,20 @@
 //! Parsing is `scene.rs`, numerics homog-core's `pitch` module; this file formats.
 
 use std::io::Write as _;
-use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Context, Result};
-use clap::Args;
 use homog_core::pitch::birds_eye::{birds_eye, BirdsEyeOptions};
 use homog_core::pitch::overlay::Overlay;
 use homog_core::pitch::snap::{snap_calibration, SnapOptions};
-use homog_core::pitch::{calibrate_pitch, Measurement, OffsideResult, PitchCalibration};
-use homog_core::Point2;
 use image::DynamicImage;
 use serde_json::{json, Value};
 
-use crate::cmd::warp::save_image;
+use crate::cli::offside::{DistanceArgs, OffsideArgs};
 use crate::cmd::Status;
+use crate::image_files::{load_image, save_image};
+use crate::offside_json::{calibrate, calibration_json, distances_json, verdict_json};
 use crate::output::{stdout, write_json};
-use crate::scene::{read_scene, Scene};
-
-/// The scene file's documentation, shared by both commands' help.
-macro_rules! scene_doc {
-    () => {
-        "\
-Scene file (JSON):
-  {\"pitch\": {\"length\": 105, \"width\": 68} | \"seed000\",          (optional; default 105 × 68)
-   \"frame\": \"frame.png\",                                         (optional; for pictures)
-   \"clicks\": [{\"landmark\": \"centre_mark\", \"px\": [u, v]},        (≥ 4 landmark clicks, by
-              {\"pitch\": [x, y], \"px\": [u, v]}, …],               name or pitch metres)
-   \"sigma_px\": 1.0,               landmark click noise σ (px)
-   \"player_sigma_px\": null,       player/ball click noise (px; null = sigma_px)
-   \"method\": \"auto\" | \"robust\",   exact at 4, least squares + LM above; robust on request
-   \"uncertainty\": \"auto\" | \"first_order\" | \"sampled\",
-   \"attacking\": \"right\" | \"left\", right = towards x = length
-   \"attacker\": [u, v] (or \"attackers\": [[u, v], …]), \"defenders\": [[u, v], …],
-   \"ball\": [u, v] (optional),
-   \"distances\": [{\"name\": \"wall\", \"from\": [u, v], \"to\": [u, v]}]}
-Pixels: origin at the centre of the top-left pixel, x right, y down. Pitch: metres, origin at
-a corner, x along the touchline, y along the goal line. `homog pitch landmarks` lists the names.
-
-Output (JSON): \"calibration\" (\"H\" pitch → image, \"clicks\" with each residual_px, \"rms_px\",
-\"uncertainty\"), then \"verdicts\" (offside: offside, margin {value, std, ci95} in m, positive =
-beyond the line, too_close_to_call, defined_by, defining_defender, line_x, line_image) and
-\"distances\" (each value/std/ci95 in m). Exit code 1 when the clicks do not determine the view
-(collinear landmarks on the pitch, near-degenerate view), 2 for a bad scene file.
-
-"
-    };
-}
-
-/// `homog offside`.
-#[derive(Debug, Clone, Args)]
-#[command(after_help = concat!("\
-Law 11: the offside line is the second-last defender marked (with one marked, that one), or
-the ball if it is nearer the goal line, or the halfway line (no offside in one's own half);
-level is onside.
-
-", scene_doc!(), "Examples:
-  homog offside scene.json
-  homog offside scene.json | jq .verdicts
-  homog offside scene.json --draw overlay.png --birds-eye top.png
-  homog offside scene.json --snap --draw overlay.png"))]
-pub struct OffsideArgs {
-    /// The scene file (JSON; see --help).
-    pub scene: PathBuf,
-    /// Draw the calibration (markings as it sees them, clicked landmarks with residuals) and
-    /// the first attacker's offside lines, margin and interval on the scene's frame, and write
-    /// it to this image (format from the extension). Needs the scene's "frame".
-    #[arg(long, value_name = "OUT.png")]
-    pub draw: Option<PathBuf>,
-    /// Write the bird's-eye view (top-down pitch with the players, the ball and the offside
-    /// line; over the rectified frame when the scene has one, a plain diagram otherwise).
-    #[arg(long = "birds-eye", value_name = "OUT.png")]
-    pub birds_eye: Option<PathBuf>,
-    /// Refine the clicked calibration against the painted lines of the scene's frame before
-    /// judging (reported under "snap"; exit 1 when the lines are not found near the clicks'
-    /// projection, or when the snapped calibration does not reproduce the clicks within their
-    /// σ — it locked onto another painted line). Needs the scene's "frame".
-    #[arg(long)]
-    pub snap: bool,
-    /// Draw the 9.15 m free-kick circle about the ball (with --draw / --birds-eye).
-    #[arg(long = "free-kick-circle")]
-    pub free_kick_circle: bool,
-}
-
-/// `homog distance`.
-#[derive(Debug, Clone, Args)]
-#[command(after_help = concat!(scene_doc!(), "Examples:
-  homog distance scene.json
-  homog distance scene.json | jq .distances"))]
-pub struct DistanceArgs {
-    /// The scene file (JSON; see --help).
-    pub scene: PathBuf,
-}
-
-fn measurement(m: &Measurement) -> Value {
-    json!({"value": m.value, "std": m.std, "ci95": [m.ci95.0, m.ci95.1], "method": m.method.as_str()})
-}
-
-fn xy(p: Point2) -> Value {
-    json!([p.x, p.y])
-}
-
-pub(crate) fn calibrate(scene: &Scene) -> Result<PitchCalibration> {
-    calibrate_pitch(&scene.clicks, &scene.options)
-        .with_context(|| format!("{}: calibration", scene.name))
-}
-
-pub(crate) fn calibration_json(scene: &Scene, cal: &PitchCalibration) -> Value {
-    let clicks: Vec<Value> = cal
-        .clicks
-        .iter()
-        .zip(&cal.residuals_px)
-        .zip(&cal.inliers)
-        .map(|((c, r), inl)| {
-            json!({"landmark": c.name, "pitch": xy(c.pitch), "px": xy(c.image),
-                   "residual_px": r, "inlier": inl})
-        })
-        .collect();
-    let n = cal.inliers.iter().filter(|i| **i).count();
-    let method = match (scene.options.method, n) {
-        (homog_core::pitch::CalibrationMethod::Robust, _) => "robust",
-        (_, 4) => "exact",
-        _ => "least_squares",
-    };
-    json!({
-        "H": cal.h.to_rows(),
-        "normalization": cal.h.normalization().as_str(),
-        "method": method,
-        "num_clicks": cal.clicks.len(),
-        "rms_px": cal.rms_px,
-        "sigma_px": scene.options.sigma_px,
-        "player_sigma_px": cal.player_sigma_px(),
-        "uncertainty": cal.uncertainty.as_str(),
-        "clicks": clicks,
-    })
-}
-
-pub(crate) fn verdict_json(px: Point2, r: &OffsideResult) -> Value {
-    let defender = match r.defined_by {
-        homog_core::pitch::LineDefinedBy::Defender(i) => Some(i),
-        _ => None,
-    };
-    json!({
-        "attacker_px": xy(px),
-        "attacker": xy(r.attacker),
-        "offside": r.offside,
-        "margin": measurement(&r.margin),
-        "too_close_to_call": r.too_close_to_call,
-        "defined_by": r.defined_by.label(),
-        "defining_defender": defender,
-        "line_x": r.line_x,
-        "line_image": [xy(r.line_image[0]), xy(r.line_image[1])],
-    })
-}
-
-pub(crate) fn distances_json(scene: &Scene, cal: &PitchCalibration) -> Result<Vec<Value>> {
-    scene
-        .distances
-        .iter()
-        .map(|d| {
-            let m = cal
-                .distance(d.from, d.to)
-                .with_context(|| format!("{}: distance \"{}\"", scene.name, d.name))?;
-            let mut v = measurement(&m);
-            if let Some(o) = v.as_object_mut() {
-                o.insert("name".into(), json!(d.name));
-            }
-            Ok(v)
-        })
-        .collect()
-}
+use crate::scene::read_scene;
 
 /// Run `homog offside`.
 pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
@@ -195,7 +40,7 @@ pub fn run_offside(args: &OffsideArgs) -> Result<Status> {
     }
     let needs_frame = args.draw.is_some() || args.snap;
     let frame = match (&scene.frame, needs_frame || args.birds_eye.is_some()) {
-        (Some(path), true) => Some(crate::cmd::warp::load_image(path)?.to_rgb8()),
+        (Some(path), true) => Some(load_image(path)?.to_rgb8()),
         (None, true) if needs_frame => {
             return Err(anyhow!(
                 "{}: --draw and --snap need the scene's \"frame\" (the image the clicks are on)",
