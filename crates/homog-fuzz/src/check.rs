@@ -18,9 +18,17 @@ pub fn homography(h: &Homography) {
     assert!(m.iter().all(|x| x.is_finite()), "non-finite H: {m}");
     assert!(m.iter().any(|x| *x != 0.0), "zero H");
     match h.normalization() {
-        Normalization::H33 => assert!(m[(2, 2)] == 1.0, "H33 normalisation with h33 = {}", m[(2, 2)]),
+        Normalization::H33 => assert!(
+            m[(2, 2)] == 1.0,
+            "H33 normalisation with h33 = {}",
+            m[(2, 2)]
+        ),
         Normalization::UnitNorm => {
-            assert!((m.norm() - 1.0).abs() < 1e-9, "unit-norm H with norm {}", m.norm());
+            assert!(
+                (m.norm() - 1.0).abs() < 1e-9,
+                "unit-norm H with norm {}",
+                m.norm()
+            );
         }
         Normalization::Unnormalized => {}
     }
@@ -28,7 +36,10 @@ pub fn homography(h: &Homography) {
 
 /// A finite point.
 pub fn finite_point(p: Point2, what: &str) {
-    assert!(p.x.is_finite() && p.y.is_finite(), "{what}: non-finite point {p:?}");
+    assert!(
+        p.x.is_finite() && p.y.is_finite(),
+        "{what}: non-finite point {p:?}"
+    );
 }
 
 /// The operations on a valid homography: mapping (a finite point or "at infinity"), inversion
@@ -45,17 +56,25 @@ pub fn homography_ops(h: &Homography, probes: &[Point2]) {
     match h.map_points(probes) {
         Ok(q) => {
             assert_eq!(q.len(), probes.len());
-            q.iter().for_each(|p| finite_point(*p, "map_points"));
+            for p in &q {
+                finite_point(*p, "map_points");
+            }
         }
         Err(e) => one_line_error(&e),
     }
     if let Some(inv) = h.inverse() {
         homography(&inv);
         let id = h.compose(&inv);
-        assert!(id.matrix().iter().all(|x| x.is_finite()), "H·H⁻¹ not finite");
+        assert!(
+            id.matrix().iter().all(|x| x.is_finite()),
+            "H·H⁻¹ not finite"
+        );
     }
     let hh = h.compose(h);
-    assert!(hh.matrix().iter().all(|x| x.is_finite()) || hh.normalization() == Normalization::Unnormalized);
+    assert!(
+        hh.matrix().iter().all(|x| x.is_finite())
+            || hh.normalization() == Normalization::Unnormalized
+    );
     for how in [Normalization::H33, Normalization::UnitNorm] {
         homography(&h.normalized(how));
     }

@@ -71,7 +71,11 @@ fn mismatch(g: &mut Gen<'_>, src: Vec<Point2>, mut dst: Vec<Point2>) -> (Vec<Poi
 
 fn solvers(src: &[Point2], dst: &[Point2], g: &mut Gen<'_>) {
     let take = src.len().min(dst.len()).min(4);
-    let (s4, d4) = if g.flag() { (&src[..take], &dst[..take]) } else { (src, dst) };
+    let (s4, d4) = if g.flag() {
+        (&src[..take], &dst[..take])
+    } else {
+        (src, dst)
+    };
     match homography_4pt(s4, d4) {
         Ok(h) => check::homography(&h),
         Err(e) => check::one_line_error(&e),
@@ -79,13 +83,24 @@ fn solvers(src: &[Point2], dst: &[Point2], g: &mut Gen<'_>) {
     if let (Ok(s), Ok(d)) = (<&[Point2; 4]>::try_from(s4), <&[Point2; 4]>::try_from(d4)) {
         let arr = |p: &[Point2; 4]| p.map(|q| [q.x, q.y]);
         if let Ok(h) = solve_4pt(&arr(s), &arr(d)) {
-            assert!(h.iter().all(|x| x.is_finite()), "solve_4pt: non-finite H {h:?}");
+            assert!(
+                h.iter().all(|x| x.is_finite()),
+                "solve_4pt: non-finite H {h:?}"
+            );
         }
     }
     match homography_gauss_jordan(s4, d4) {
         Ok(sol) => {
-            assert!(sol.h.iter().all(|x| x.is_finite()), "gauss_jordan: non-finite H {}", sol.h);
-            assert!(sol.scales.iter().all(|x| x.is_finite()), "gauss_jordan: scales {:?}", sol.scales);
+            assert!(
+                sol.h.iter().all(|x| x.is_finite()),
+                "gauss_jordan: non-finite H {}",
+                sol.h
+            );
+            assert!(
+                sol.scales.iter().all(|x| x.is_finite()),
+                "gauss_jordan: scales {:?}",
+                sol.scales
+            );
             match sol.homography() {
                 Ok(h) => check::homography(&h),
                 Err(e) => check::one_line_error(&e),
@@ -96,7 +111,8 @@ fn solvers(src: &[Point2], dst: &[Point2], g: &mut Gen<'_>) {
     let weights: Option<Vec<f64>> = g
         .flag()
         .then(|| (0..src.len()).map(|_| g.option(1.0)).collect());
-    let backend = [DltBackend::Auto, DltBackend::Nalgebra, DltBackend::Faer][usize::from(g.byte() % 3)];
+    let backend =
+        [DltBackend::Auto, DltBackend::Nalgebra, DltBackend::Faer][usize::from(g.byte() % 3)];
     for result in [
         homography_dlt(src, dst, weights.as_deref()),
         homography_dlt_with(src, dst, weights.as_deref(), backend),
@@ -143,7 +159,11 @@ fn robust(src: &[Point2], dst: &[Point2], g: &mut Gen<'_>) -> Option<Homography>
             );
             assert!(r.rms.is_finite() && r.rms >= 0.0, "rms {}", r.rms);
             assert!(!r.score.is_nan() && r.score >= 0.0, "score {}", r.score);
-            assert!(r.iterations <= opts.max_iterations, "iterations {} > cap", r.iterations);
+            assert!(
+                r.iterations <= opts.max_iterations,
+                "iterations {} > cap",
+                r.iterations
+            );
             if method != RobustMethod::Lmeds {
                 for (i, _) in r.inliers.iter().enumerate().filter(|(_, b)| **b) {
                     let e = r.h.transfer_error(src[i], dst[i]);
@@ -170,7 +190,11 @@ fn refine(src: &[Point2], dst: &[Point2], start: &Homography, g: &mut Gen<'_>) {
         _ => Loss::Cauchy(g.option(2.0)),
     };
     let opts = RefineOptions {
-        residual: if g.flag() { Residual::Symmetric } else { Residual::Forward },
+        residual: if g.flag() {
+            Residual::Symmetric
+        } else {
+            Residual::Forward
+        },
         loss,
         max_iterations: g.upto(60),
         tolerance: if g.flag() { g.option(1e-12) } else { 1e-12 },
@@ -181,7 +205,10 @@ fn refine(src: &[Point2], dst: &[Point2], start: &Homography, g: &mut Gen<'_>) {
             assert!(r.rms.is_finite() && r.rms >= 0.0, "refine: rms {}", r.rms);
             assert!(!r.initial_rms.is_nan(), "refine: initial rms NaN");
             assert!(!r.sigma.is_nan(), "refine: sigma NaN");
-            if opts.residual == Residual::Forward && opts.loss == Loss::Squared && r.initial_rms.is_finite() {
+            if opts.residual == Residual::Forward
+                && opts.loss == Loss::Squared
+                && r.initial_rms.is_finite()
+            {
                 assert!(
                     r.rms <= r.initial_rms * (1.0 + 1e-9) + 1e-300,
                     "refine: least squares raised the rms from {} to {}",

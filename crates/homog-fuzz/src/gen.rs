@@ -22,7 +22,11 @@ impl<'a> Gen<'a> {
     pub fn new(data: &'a [u8]) -> Self {
         let mut u = Unstructured::new(data);
         let scale = SCALES[usize::from(u.arbitrary::<u8>().unwrap_or(0)) % SCALES.len()];
-        Gen { u, scale, last: 0.0 }
+        Gen {
+            u,
+            scale,
+            last: 0.0,
+        }
     }
 
     /// A byte.
@@ -71,7 +75,7 @@ impl<'a> Gen<'a> {
     /// A small real (for an H entry, an angle, a radius): raw bits 1 in 16, else
     /// `k/256` with `k` a 16-bit integer.
     pub fn small(&mut self) -> f64 {
-        if self.byte() % 16 == 0 {
+        if self.byte().is_multiple_of(16) {
             self.raw()
         } else {
             f64::from(self.u.arbitrary::<i16>().unwrap_or(0)) / 256.0

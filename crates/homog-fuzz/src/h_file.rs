@@ -28,7 +28,10 @@ pub fn h_file(data: &[u8]) {
         }
         Err(e) => {
             check::one_line_error(&e);
-            assert!(format!("{e:#}").starts_with("fuzz.h"), "error does not name the file: {e:#}");
+            assert!(
+                format!("{e:#}").starts_with("fuzz.h"),
+                "error does not name the file: {e:#}"
+            );
         }
     }
 }

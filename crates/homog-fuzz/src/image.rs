@@ -22,7 +22,10 @@ pub fn image(data: &[u8]) {
         Ok(img) => {
             let (w, h) = (img.width(), img.height());
             assert!(w > 0 && h > 0, "Ok with an empty image {w}x{h}");
-            assert!(u64::from(w) * u64::from(h) <= MAX_PIXELS, "{w}x{h} beyond the limit");
+            assert!(
+                u64::from(w) * u64::from(h) <= MAX_PIXELS,
+                "{w}x{h} beyond the limit"
+            );
             // The conversion the detectors make; must not panic on any decoded colour type.
             let grey = img.to_luma8();
             assert_eq!(grey.dimensions(), (w, h));
@@ -30,7 +33,10 @@ pub fn image(data: &[u8]) {
         Err(e) => {
             check::one_line_error(&e);
             let name = file.path().display().to_string();
-            assert!(e.to_string().contains(&name), "error does not name the file: {e}");
+            assert!(
+                e.to_string().contains(&name),
+                "error does not name the file: {e}"
+            );
         }
     }
 }

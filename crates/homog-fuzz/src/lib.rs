@@ -34,7 +34,14 @@ pub use robot::robot;
 pub use scene::scene;
 
 /// The names of the targets, as in `fuzz/fuzz_targets/<name>.rs` and the corpus directories.
-pub const TARGETS: [&str; 6] = ["h_file", "point_file", "scene", "robot", "image", "estimators"];
+pub const TARGETS: [&str; 6] = [
+    "h_file",
+    "point_file",
+    "scene",
+    "robot",
+    "image",
+    "estimators",
+];
 
 /// Run the target called `name` on `data` (the replay test's dispatch).
 ///

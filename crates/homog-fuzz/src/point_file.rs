@@ -18,7 +18,10 @@ fn options(selector: u8) -> (Option<Vec<Column>>, Option<Column>) {
         2 => (None, Some(Column::Index(4))),
         3 => (None, Some(Column::Name("q".into()))),
         4 => (cols(&["0", "1", "3", "4"]), Some(Column::Index(2))),
-        5 => (cols(&["x1", "y1", "x2", "y2"]), Some(Column::Name("q".into()))),
+        5 => (
+            cols(&["x1", "y1", "x2", "y2"]),
+            Some(Column::Name("q".into())),
+        ),
         6 => (cols(&["3", "2", "1", "0"]), None),
         _ => (cols(&["0", "1", "2"]), Some(Column::Index(99))),
     }
@@ -51,7 +54,10 @@ pub fn point_file(data: &[u8]) {
         Err(e) => {
             check::one_line_error(&e);
             let name = input.name();
-            assert!(format!("{e:#}").contains(&name), "error does not name the file: {e:#}");
+            assert!(
+                format!("{e:#}").contains(&name),
+                "error does not name the file: {e:#}"
+            );
         }
     }
 }

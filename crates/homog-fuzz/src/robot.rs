@@ -40,7 +40,10 @@ fn files(which: u8, body: &[u8]) {
     let name = input.name();
     let fail = |e: anyhow::Error| {
         check::one_line_error(&e);
-        assert!(format!("{e:#}").contains(&name), "error does not name the file: {e:#}");
+        assert!(
+            format!("{e:#}").contains(&name),
+            "error does not name the file: {e:#}"
+        );
     };
     match which {
         0 | 1 => match read_ellipses(&input) {
@@ -50,7 +53,10 @@ fn files(which: u8, body: &[u8]) {
         2 => match read_floor(&input) {
             Ok((floor, image)) => {
                 assert_eq!(floor.len(), image.len(), "floor/image lengths");
-                floor.iter().chain(&image).for_each(|p| check::finite_point(*p, "floor file"));
+                floor
+                    .iter()
+                    .chain(&image)
+                    .for_each(|p| check::finite_point(*p, "floor file"));
                 floor_map(&floor, &image);
             }
             Err(e) => fail(e),
@@ -79,11 +85,31 @@ fn flags(body: &[u8]) {
 fn ellipse(e: &Ellipse) {
     check::finite_point(e.center, "ellipse centre");
     let [a, b] = e.axes;
-    assert!(a.is_finite() && b > 0.0 && a >= b, "ellipse axes {:?}", e.axes);
-    assert!((0.0..std::f64::consts::PI).contains(&e.angle), "ellipse angle {}", e.angle);
-    assert!(e.conic.iter().all(|x| x.is_finite()), "ellipse conic {}", e.conic);
-    assert!((e.conic.norm() - 1.0).abs() < 1e-9, "ellipse conic norm {}", e.conic.norm());
-    assert!(!e.residual.is_nan() && e.residual >= 0.0, "ellipse residual {}", e.residual);
+    assert!(
+        a.is_finite() && b > 0.0 && a >= b,
+        "ellipse axes {:?}",
+        e.axes
+    );
+    assert!(
+        (0.0..std::f64::consts::PI).contains(&e.angle),
+        "ellipse angle {}",
+        e.angle
+    );
+    assert!(
+        e.conic.iter().all(|x| x.is_finite()),
+        "ellipse conic {}",
+        e.conic
+    );
+    assert!(
+        (e.conic.norm() - 1.0).abs() < 1e-9,
+        "ellipse conic norm {}",
+        e.conic.norm()
+    );
+    assert!(
+        !e.residual.is_nan() && e.residual >= 0.0,
+        "ellipse residual {}",
+        e.residual
+    );
 }
 
 fn floats(data: &[u8]) {
@@ -102,7 +128,10 @@ fn floats(data: &[u8]) {
                 let s = i as f64 / n.max(1) as f64 * std::f64::consts::TAU;
                 let noise = g.small() / 256.0;
                 let (x, y) = (a * s.cos() + noise, b * s.sin());
-                Point2::new(c.x + x * t.cos() - y * t.sin(), c.y + x * t.sin() + y * t.cos())
+                Point2::new(
+                    c.x + x * t.cos() - y * t.sin(),
+                    c.y + x * t.sin() + y * t.cos(),
+                )
             })
             .collect()
     } else {
@@ -123,9 +152,19 @@ fn floats(data: &[u8]) {
     }
     match circle_pose(&raw, &k, g.option(150.0)) {
         Ok(p) => {
-            assert!(p.distance_mm.is_finite(), "circle_pose distance {}", p.distance_mm);
+            assert!(
+                p.distance_mm.is_finite(),
+                "circle_pose distance {}",
+                p.distance_mm
+            );
             for c in &p.candidates {
-                assert!(c.normal.iter().chain(c.centre_mm.iter()).all(|x| x.is_finite()), "circle_pose candidate");
+                assert!(
+                    c.normal
+                        .iter()
+                        .chain(c.centre_mm.iter())
+                        .all(|x| x.is_finite()),
+                    "circle_pose candidate"
+                );
             }
         }
         Err(e) => check::one_line_error(&e),
@@ -146,7 +185,7 @@ fn floats(data: &[u8]) {
     for i in 0..m {
         let at = [i as f64 * 600.0 + g.small() * 8.0, g.small() * 8.0];
         let conic = match &pose {
-            Ok(p) if g.byte() % 8 != 0 => p.circle_conic(&k, at, radius).ok(),
+            Ok(p) if !g.byte().is_multiple_of(8) => p.circle_conic(&k, at, radius).ok(),
             _ => None,
         };
         let conic = conic.unwrap_or_else(|| Matrix3::from_fn(|_, _| g.small()));
@@ -175,13 +214,20 @@ fn floats(data: &[u8]) {
 /// A calibration's numbers are finite, and locating its own conics gives finite positions.
 fn calibration(cal: &RobotCalibration, conics: &[Matrix3<f64>]) {
     let p = &cal.pose;
-    assert!(p.height_mm.is_finite() && p.tilt_rad.is_finite(), "pose {p:?}");
+    assert!(
+        p.height_mm.is_finite() && p.tilt_rad.is_finite(),
+        "pose {p:?}"
+    );
     assert!(cal.height_above_floor_mm().is_finite() || !cal.robot_height_mm.is_finite());
     for c in conics {
         match cal.locate_conic(c) {
             Ok(l) => {
                 assert!(l.position_mm.iter().all(|x| x.is_finite()), "located {l:?}");
-                assert!(l.distance_mm.is_finite(), "located distance {}", l.distance_mm);
+                assert!(
+                    l.distance_mm.is_finite(),
+                    "located distance {}",
+                    l.distance_mm
+                );
             }
             Err(e) => check::one_line_error(&e),
         }
@@ -207,7 +253,11 @@ fn floor_map(floor: &[Point2], image: &[Point2]) {
         Ok(v) => {
             check::homography(&v.floor_to_image);
             check::homography(&v.image_to_floor);
-            assert!(v.rms_px.is_finite() && v.rms_px >= 0.0, "floor map rms {}", v.rms_px);
+            assert!(
+                v.rms_px.is_finite() && v.rms_px >= 0.0,
+                "floor map rms {}",
+                v.rms_px
+            );
             for p in image.iter().take(4) {
                 match v.locate(*p) {
                     Ok(q) => check::finite_point(q, "locate"),
@@ -215,7 +265,11 @@ fn floor_map(floor: &[Point2], image: &[Point2]) {
                 }
             }
             match v.decompose(Point2::new(320.0, 240.0)) {
-                Ok(d) => assert!(d.focal_px.is_finite() && d.focal_px > 0.0, "focal {}", d.focal_px),
+                Ok(d) => assert!(
+                    d.focal_px.is_finite() && d.focal_px > 0.0,
+                    "focal {}",
+                    d.focal_px
+                ),
                 Err(e) => check::one_line_error(&e),
             }
         }

@@ -35,7 +35,12 @@ fn scene_file(body: &[u8]) {
         Ok(mut s) => {
             assert!(s.options.sigma_px > 0.0 && s.options.sigma_px.is_finite());
             let points = s.attackers.iter().chain(&s.defenders).chain(s.ball.iter());
-            for p in s.clicks.iter().flat_map(|c| [c.pitch, c.image]).chain(points.copied()) {
+            for p in s
+                .clicks
+                .iter()
+                .flat_map(|c| [c.pitch, c.image])
+                .chain(points.copied())
+            {
                 check::finite_point(p, "scene");
             }
             s.options.samples = s.options.samples.min(SAMPLES);
@@ -79,11 +84,18 @@ fn floats(data: &[u8]) {
         .collect();
     let options = CalibrationOptions {
         pitch,
-        method: if g.flag() { CalibrationMethod::Robust } else { CalibrationMethod::Auto },
+        method: if g.flag() {
+            CalibrationMethod::Robust
+        } else {
+            CalibrationMethod::Auto
+        },
         sigma_px: g.option(1.0),
         player_sigma_px: g.flag().then(|| g.option(2.0)),
-        uncertainty: [UncertaintyMethod::Auto, UncertaintyMethod::FirstOrder, UncertaintyMethod::Sampled]
-            [usize::from(g.byte() % 3)],
+        uncertainty: [
+            UncertaintyMethod::Auto,
+            UncertaintyMethod::FirstOrder,
+            UncertaintyMethod::Sampled,
+        ][usize::from(g.byte() % 3)],
         samples: g.upto(SAMPLES),
         seed: g.u64(),
     };
@@ -92,7 +104,11 @@ fn floats(data: &[u8]) {
         attackers: g.points(na),
         defenders: g.points(nd),
         ball: g.flag().then(|| g.point()),
-        attacking: if g.flag() { Attacking::Left } else { Attacking::Right },
+        attacking: if g.flag() {
+            Attacking::Left
+        } else {
+            Attacking::Right
+        },
         distances: (0..g.upto(2)).map(|_| (g.point(), g.point())).collect(),
     };
     calibrate(&clicks, &options, &players);
@@ -137,7 +153,10 @@ fn calibrate(clicks: &[Click], options: &CalibrationOptions, players: &Players) 
         match cal.position(p) {
             Ok(pos) => {
                 check::finite_point(pos.xy, "position");
-                assert!(pos.covariance.iter().all(|x| x.is_finite()), "position covariance");
+                assert!(
+                    pos.covariance.iter().all(|x| x.is_finite()),
+                    "position covariance"
+                );
             }
             Err(e) => check::one_line_error(&e),
         }
@@ -151,6 +170,14 @@ fn calibration(cal: &PitchCalibration, n: usize) {
     check::homography(&cal.h_inv);
     assert_eq!(cal.residuals_px.len(), n, "residuals per click");
     assert_eq!(cal.inliers.len(), n, "inlier flags per click");
-    assert!(cal.residuals_px.iter().all(|r| !r.is_nan() && *r >= 0.0), "residuals {:?}", cal.residuals_px);
-    assert!(cal.rms_px.is_finite() && cal.rms_px >= 0.0, "rms {}", cal.rms_px);
+    assert!(
+        cal.residuals_px.iter().all(|r| !r.is_nan() && *r >= 0.0),
+        "residuals {:?}",
+        cal.residuals_px
+    );
+    assert!(
+        cal.rms_px.is_finite() && cal.rms_px >= 0.0,
+        "rms {}",
+        cal.rms_px
+    );
 }

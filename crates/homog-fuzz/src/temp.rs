@@ -16,7 +16,8 @@ impl TempFile {
     /// Write `data` to a fresh file named `homog-fuzz-<pid>-<n>.<ext>`.
     pub fn new(data: &[u8], ext: &str) -> TempFile {
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let path = std::env::temp_dir().join(format!("homog-fuzz-{}-{n}.{ext}", std::process::id()));
+        let path =
+            std::env::temp_dir().join(format!("homog-fuzz-{}-{n}.{ext}", std::process::id()));
         std::fs::write(&path, data).expect("cannot write the fuzz input to the temp directory");
         TempFile { path }
     }

@@ -47,8 +47,18 @@ fn every_target_has_a_replay_test() {
         .collect();
     listed.sort_unstable();
     bins.sort();
-    assert_eq!(listed, bins, "homog_fuzz::TARGETS and fuzz/fuzz_targets/ differ");
-    let tested = ["h_file", "point_file", "scene", "robot", "image", "estimators"];
+    assert_eq!(
+        listed, bins,
+        "homog_fuzz::TARGETS and fuzz/fuzz_targets/ differ"
+    );
+    let tested = [
+        "h_file",
+        "point_file",
+        "scene",
+        "robot",
+        "image",
+        "estimators",
+    ];
     for t in listed {
         assert!(tested.contains(&t), "no replay test for target {t}");
     }
