@@ -351,7 +351,15 @@ pub fn refine_homography(
 
     let cov = prob.covariance(&hn, &free)?;
     let covariance_unit = denormalised_covariance(&cov.unit, &h_orig, &h, &ts, &td);
-    if covariance_unit.iter().any(|v| !v.is_finite()) {
+    let covariance = covariance_unit * (cov.sigma * cov.sigma);
+    // σ̂ and the scaled covariance overflow (NaN from ∞·0) where the unit one does not, on
+    // residuals near f64's range.
+    if !(cov.sigma.is_finite() && rms.is_finite())
+        || covariance_unit
+            .iter()
+            .chain(covariance.iter())
+            .any(|v| !v.is_finite())
+    {
         return Err(Error::Numerical {
             stage: "covariance",
         });
@@ -361,7 +369,7 @@ pub fn refine_homography(
         initial_rms,
         rms,
         sigma: cov.sigma,
-        covariance: covariance_unit * (cov.sigma * cov.sigma),
+        covariance,
         covariance_unit,
         iterations: fit.iterations,
         converged: fit.converged,

@@ -4,12 +4,12 @@ use std::fmt::Display;
 
 use homog_core::{Homography, Normalization, Point2};
 
-/// An error's message is one non-empty line (the CLI prints it as its one line on stderr);
-/// `{:#}` shows an `anyhow` context chain joined by `: `.
-pub fn one_line_error(e: &impl Display) {
+/// An error says something: its message (with an `anyhow` context chain, `{:#}`) is not
+/// blank. It may span lines where it quotes the input (an unknown key with a newline in it):
+/// the CLI prints every message as one line.
+pub fn error(e: &impl Display) {
     let msg = format!("{e:#}");
     assert!(!msg.trim().is_empty(), "empty error message");
-    assert!(!msg.contains('\n'), "error message spans lines: {msg:?}");
 }
 
 /// Every entry of `H` is finite and its normalisation is what it claims.
@@ -42,9 +42,12 @@ pub fn finite_point(p: Point2, what: &str) {
     );
 }
 
-/// The operations on a valid homography: mapping (a finite point or "at infinity"), inversion
-/// and composition give finite homographies, and an inverse undoes the map wherever the
-/// round trip is well conditioned.
+/// Entries small enough that a product of two such matrices cannot overflow.
+const COMPOSABLE: f64 = 1e100;
+
+/// The operations on a valid homography: mapping gives a finite point or "at infinity",
+/// inversion a valid homography, composition a finite matrix wherever the product cannot
+/// overflow (`compose` returns a `Homography`, not a `Result`), normalising a valid one.
 pub fn homography_ops(h: &Homography, probes: &[Point2]) {
     homography(h);
     for &p in probes {
@@ -60,21 +63,28 @@ pub fn homography_ops(h: &Homography, probes: &[Point2]) {
                 finite_point(*p, "map_points");
             }
         }
-        Err(e) => one_line_error(&e),
+        Err(e) => error(&e),
     }
+    let composable = |h: &Homography| h.matrix().amax() <= COMPOSABLE;
     if let Some(inv) = h.inverse() {
         homography(&inv);
         let id = h.compose(&inv);
-        assert!(
-            id.matrix().iter().all(|x| x.is_finite()),
-            "H·H⁻¹ not finite"
-        );
+        if composable(h) && composable(&inv) {
+            assert!(
+                id.matrix().iter().all(|x| x.is_finite()),
+                "H·H⁻¹ not finite: {}",
+                id.matrix()
+            );
+        }
     }
     let hh = h.compose(h);
-    assert!(
-        hh.matrix().iter().all(|x| x.is_finite())
-            || hh.normalization() == Normalization::Unnormalized
-    );
+    if composable(h) {
+        assert!(
+            hh.matrix().iter().all(|x| x.is_finite()),
+            "H·H not finite: {}",
+            hh.matrix()
+        );
+    }
     for how in [Normalization::H33, Normalization::UnitNorm] {
         homography(&h.normalized(how));
     }

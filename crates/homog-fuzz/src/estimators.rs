@@ -78,7 +78,7 @@ fn solvers(src: &[Point2], dst: &[Point2], g: &mut Gen<'_>) {
     };
     match homography_4pt(s4, d4) {
         Ok(h) => check::homography(&h),
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
     if let (Ok(s), Ok(d)) = (<&[Point2; 4]>::try_from(s4), <&[Point2; 4]>::try_from(d4)) {
         let arr = |p: &[Point2; 4]| p.map(|q| [q.x, q.y]);
@@ -103,10 +103,10 @@ fn solvers(src: &[Point2], dst: &[Point2], g: &mut Gen<'_>) {
             );
             match sol.homography() {
                 Ok(h) => check::homography(&h),
-                Err(e) => check::one_line_error(&e),
+                Err(e) => check::error(&e),
             }
         }
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
     let weights: Option<Vec<f64>> = g
         .flag()
@@ -119,7 +119,7 @@ fn solvers(src: &[Point2], dst: &[Point2], g: &mut Gen<'_>) {
     ] {
         match result {
             Ok(h) => check::homography_ops(&h, &src[..src.len().min(8)]),
-            Err(e) => check::one_line_error(&e),
+            Err(e) => check::error(&e),
         }
     }
 }
@@ -177,7 +177,7 @@ fn robust(src: &[Point2], dst: &[Point2], g: &mut Gen<'_>) -> Option<Homography>
             Some(r.h)
         }
         Err(e) => {
-            check::one_line_error(&e);
+            check::error(&e);
             None
         }
     }
@@ -204,7 +204,15 @@ fn refine(src: &[Point2], dst: &[Point2], start: &Homography, g: &mut Gen<'_>) {
             check::homography_ops(&r.h, &src[..src.len().min(8)]);
             assert!(r.rms.is_finite() && r.rms >= 0.0, "refine: rms {}", r.rms);
             assert!(!r.initial_rms.is_nan(), "refine: initial rms NaN");
-            assert!(!r.sigma.is_nan(), "refine: sigma NaN");
+            assert!(
+                r.sigma.is_finite() && r.sigma >= 0.0,
+                "refine: sigma {}",
+                r.sigma
+            );
+            assert!(
+                r.covariance.iter().all(|x| x.is_finite()),
+                "refine: covariance not finite"
+            );
             if opts.residual == Residual::Forward
                 && opts.loss == Loss::Squared
                 && r.initial_rms.is_finite()
@@ -217,6 +225,6 @@ fn refine(src: &[Point2], dst: &[Point2], start: &Homography, g: &mut Gen<'_>) {
                 );
             }
         }
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
 }

@@ -27,7 +27,7 @@ pub fn h_file(data: &[u8]) {
             check::homography_ops(&h, &probes);
         }
         Err(e) => {
-            check::one_line_error(&e);
+            check::error(&e);
             assert!(
                 format!("{e:#}").starts_with("fuzz.h"),
                 "error does not name the file: {e:#}"

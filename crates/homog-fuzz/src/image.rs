@@ -31,7 +31,7 @@ pub fn image(data: &[u8]) {
             assert_eq!(grey.dimensions(), (w, h));
         }
         Err(e) => {
-            check::one_line_error(&e);
+            check::error(&e);
             let name = file.path().display().to_string();
             assert!(
                 e.to_string().contains(&name),

@@ -52,7 +52,7 @@ pub fn point_file(data: &[u8]) {
             }
         }
         Err(e) => {
-            check::one_line_error(&e);
+            check::error(&e);
             let name = input.name();
             assert!(
                 format!("{e:#}").contains(&name),

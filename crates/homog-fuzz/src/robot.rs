@@ -39,7 +39,7 @@ fn files(which: u8, body: &[u8]) {
     let input = InputPath::File(file.path().to_path_buf());
     let name = input.name();
     let fail = |e: anyhow::Error| {
-        check::one_line_error(&e);
+        check::error(&e);
         assert!(
             format!("{e:#}").contains(&name),
             "error does not name the file: {e:#}"
@@ -72,11 +72,11 @@ fn flags(body: &[u8]) {
     let text = String::from_utf8_lossy(body);
     match parse_ellipse_spec(&text) {
         Ok(e) => ellipse(&e),
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
     match parse_pair("--principal-point", &text) {
         Ok(p) => check::finite_point(p, "parse_pair"),
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
 }
 
@@ -139,16 +139,16 @@ fn floats(data: &[u8]) {
     };
     match fit_ellipse(&points) {
         Ok(e) => ellipse(&e),
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
     match Ellipse::from_parameters(g.point(), [g.option(40.0), g.option(30.0)], g.small()) {
         Ok(e) => ellipse(&e),
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
     let raw = Matrix3::from_fn(|_, _| g.small());
     match Ellipse::from_conic(&raw) {
         Ok(e) => ellipse(&e),
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
     match circle_pose(&raw, &k, g.option(150.0)) {
         Ok(p) => {
@@ -167,7 +167,7 @@ fn floats(data: &[u8]) {
                 );
             }
         }
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
 
     // The camera calibration from the rims of a robot seen by a camera drawn from the bytes.
@@ -204,7 +204,7 @@ fn floats(data: &[u8]) {
     }
     match calibrate_camera(&conics, &k, &opts) {
         Ok(cal) => calibration(&cal, &conics),
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
     let floor: Vec<Point2> = positions.iter().map(|p| Point2::new(p[0], p[1])).collect();
     let image = g.points(floor.len());
@@ -229,7 +229,7 @@ fn calibration(cal: &RobotCalibration, conics: &[Matrix3<f64>]) {
                     l.distance_mm
                 );
             }
-            Err(e) => check::one_line_error(&e),
+            Err(e) => check::error(&e),
         }
     }
     match cal.virtual_map() {
@@ -237,12 +237,12 @@ fn calibration(cal: &RobotCalibration, conics: &[Matrix3<f64>]) {
             check::homography(&v.floor_to_image);
             check::homography(&v.image_to_floor);
         }
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
     for q in [Point2::new(320.0, 240.0), Point2::new(0.0, 479.0)] {
         match cal.image_to_plane(q) {
             Ok(p) => check::finite_point(p, "image_to_plane"),
-            Err(e) => check::one_line_error(&e),
+            Err(e) => check::error(&e),
         }
     }
 }
@@ -261,7 +261,7 @@ fn floor_map(floor: &[Point2], image: &[Point2]) {
             for p in image.iter().take(4) {
                 match v.locate(*p) {
                     Ok(q) => check::finite_point(q, "locate"),
-                    Err(e) => check::one_line_error(&e),
+                    Err(e) => check::error(&e),
                 }
             }
             match v.decompose(Point2::new(320.0, 240.0)) {
@@ -270,9 +270,9 @@ fn floor_map(floor: &[Point2], image: &[Point2]) {
                     "focal {}",
                     d.focal_px
                 ),
-                Err(e) => check::one_line_error(&e),
+                Err(e) => check::error(&e),
             }
         }
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
 }

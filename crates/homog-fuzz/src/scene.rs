@@ -53,7 +53,7 @@ fn scene_file(body: &[u8]) {
             };
             calibrate(&s.clicks, &s.options, &players);
         }
-        Err(e) => check::one_line_error(&e),
+        Err(e) => check::error(&e),
     }
 }
 
@@ -127,7 +127,7 @@ fn measurement(m: &Measurement, what: &str) {
 fn calibrate(clicks: &[Click], options: &CalibrationOptions, players: &Players) {
     let cal = match calibrate_pitch(clicks, options) {
         Ok(cal) => cal,
-        Err(e) => return check::one_line_error(&e),
+        Err(e) => return check::error(&e),
     };
     calibration(&cal, clicks.len());
     for &a in &players.attackers {
@@ -137,7 +137,7 @@ fn calibrate(clicks: &[Click], options: &CalibrationOptions, players: &Players) 
                 assert!(r.line_x.is_finite(), "offside line x {}", r.line_x);
                 check::finite_point(r.attacker, "offside attacker");
             }
-            Err(e) => check::one_line_error(&e),
+            Err(e) => check::error(&e),
         }
     }
     for &(a, b) in &players.distances {
@@ -146,7 +146,7 @@ fn calibrate(clicks: &[Click], options: &CalibrationOptions, players: &Players) 
                 measurement(&m, "distance");
                 assert!(m.value >= 0.0, "negative distance {}", m.value);
             }
-            Err(e) => check::one_line_error(&e),
+            Err(e) => check::error(&e),
         }
     }
     for &p in players.attackers.iter().chain(&players.defenders) {
@@ -158,7 +158,7 @@ fn calibrate(clicks: &[Click], options: &CalibrationOptions, players: &Players) 
                     "position covariance"
                 );
             }
-            Err(e) => check::one_line_error(&e),
+            Err(e) => check::error(&e),
         }
     }
 }

@@ -89,6 +89,13 @@ impl VirtualMap {
                     .map_or(f64::INFINITY, |p| (p - i).norm_squared())
             })
             .sum();
+        if !ss.is_finite() {
+            // a floor position at (or beyond f64's range from) the fitted map's horizon: the
+            // map does not hold its own points
+            return Err(Error::degenerate(
+                "a floor position maps to infinity under the fitted floor→image map",
+            ));
+        }
         map.rms_px = (ss / floor_mm.len() as f64).sqrt();
         Ok(map)
     }
