@@ -17,6 +17,9 @@ use crate::gen::Gen;
 /// for thousands of executions per second.
 const MAX_POINTS: usize = 48;
 
+/// Coordinates up to which `solve_4pt` cannot overflow (see `solvers`).
+const SOLVE_4PT_RANGE: f64 = 1e30;
+
 /// Run every estimator on one problem decoded from `data`.
 pub fn estimators(data: &[u8]) {
     let mut g = Gen::new(data);
@@ -82,9 +85,16 @@ fn solvers(src: &[Point2], dst: &[Point2], g: &mut Gen<'_>) {
     }
     if let (Ok(s), Ok(d)) = (<&[Point2; 4]>::try_from(s4), <&[Point2; 4]>::try_from(d4)) {
         let arr = |p: &[Point2; 4]| p.map(|q| [q.x, q.y]);
+        // The raw kernel of the robust loop takes the coordinates as given (the loop feeds it
+        // Hartley-normalised ones): its entries are degree-9 products of them and overflow
+        // beyond |x| ≈ 1e30, which `homography_4pt` (normalising first) is for.
+        let in_range = s4
+            .iter()
+            .chain(d4)
+            .all(|p| p.x.abs() <= SOLVE_4PT_RANGE && p.y.abs() <= SOLVE_4PT_RANGE);
         if let Ok(h) = solve_4pt(&arr(s), &arr(d)) {
             assert!(
-                h.iter().all(|x| x.is_finite()),
+                h.iter().all(|x| x.is_finite()) || !in_range,
                 "solve_4pt: non-finite H {h:?}"
             );
         }

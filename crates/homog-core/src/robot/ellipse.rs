@@ -109,6 +109,13 @@ impl Ellipse {
         };
         let major = (-f0 / eig.eigenvalues[imin]).sqrt();
         let minor = (-f0 / eig.eigenvalues[imax]).sqrt();
+        // A conic of (nearly) vanishing curvature passes the checks of `normalise_conic` but
+        // its axes or centre overflow f64.
+        if !(major.is_finite() && minor > 0.0 && centre.x.is_finite() && centre.y.is_finite()) {
+            return Err(Error::degenerate(
+                "the ellipse's axes or centre are beyond f64's range",
+            ));
+        }
         let v = eig.eigenvectors.column(imin);
         let angle = v[1].atan2(v[0]).rem_euclid(std::f64::consts::PI);
         let angle = if angle >= std::f64::consts::PI {
