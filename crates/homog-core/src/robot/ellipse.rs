@@ -51,10 +51,14 @@ pub struct Ellipse {
 /// it is a real, non-degenerate ellipse.
 pub(crate) fn normalise_conic(c: &Matrix3<f64>) -> Result<Matrix3<f64>> {
     let sym = (c + c.transpose()) * 0.5;
-    let norm = sym.norm();
-    if !(norm > 0.0 && norm.is_finite()) {
+    // scaled by the largest entry first: the norm of tiny entries underflows (subnormal
+    // squares), which left ‖C‖_F visibly off 1
+    let big = sym.amax();
+    if !(big > 0.0 && big.is_finite()) {
         return Err(Error::degenerate("the conic is zero or not finite"));
     }
+    let sym = sym / big;
+    let norm = sym.norm();
     let mut s = sym / norm;
     if s[(0, 0)] + s[(1, 1)] < 0.0 {
         s = -s;
