@@ -1,5 +1,6 @@
 //! Run one fuzz input through its target on stable, to debug a crash without nightly:
 //! `cargo run -p homog-fuzz --example replay -- <target> <file>…`.
+#![allow(clippy::expect_used)] // a debugging tool: a bad argument ends it with the message
 
 fn main() {
     let mut args = std::env::args().skip(1);

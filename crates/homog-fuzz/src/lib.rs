@@ -16,6 +16,9 @@
 //! homog_fuzz::h_file(&[0xff, 0x00, b'[', b'{']);
 //! ```
 
+// A fuzz target's contract is enforced by panicking: libFuzzer records a panic as a crash.
+#![allow(clippy::panic, clippy::expect_used, clippy::unwrap_used)]
+
 mod check;
 mod estimators;
 mod gen;

@@ -1,6 +1,7 @@
 //! Replays every stored fuzz input on stable: the minimised corpus of each target
 //! (`fuzz/corpus/<target>/`) and every crash found so far (`fuzz/regressions/<target>/`),
 //! through the same functions the libFuzzer targets call. A panic here is a regression.
+#![allow(clippy::expect_used, clippy::panic, clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
 
