@@ -19,6 +19,10 @@ use nalgebra::{Matrix2, Matrix3, SymmetricEigen, Vector2, Vector3};
 use crate::error::{Error, Result};
 use crate::types::{check_finite_points, Point2};
 
+/// Iterations allowed to the Schur decomposition of the ellipse fit's 3×3 eigenproblem (it
+/// converges in a few dozen on any real point set).
+const SCHUR_MAX_ITERATIONS: usize = 1000;
+
 /// Fewest points the fit accepts (a conic has 5 degrees of freedom; use ≥ 20 in practice).
 pub const MIN_ELLIPSE_POINTS: usize = 6;
 
@@ -303,7 +307,20 @@ pub fn fit_ellipse(points: &[Point2]) -> Result<Ellipse> {
     let t = -(s3_inv * s2.transpose());
     let m = s1 + s2 * t;
     let mp = Matrix3::from_rows(&[m.row(2) * 0.5, -m.row(1), m.row(0) * 0.5]);
-    let eigenvalues = mp.complex_eigenvalues();
+    if !mp.iter().all(|v| v.is_finite()) {
+        return Err(Error::degenerate(
+            "the ellipse points' scatter is not finite (coordinates too large)",
+        ));
+    }
+    // A bounded Schur iteration: nalgebra's `complex_eigenvalues` iterates without a limit and
+    // never returns on some extreme (finite) matrices.
+    let eigenvalues = nalgebra::linalg::Schur::try_new(mp, f64::EPSILON, SCHUR_MAX_ITERATIONS)
+        .ok_or_else(|| {
+            Error::degenerate(
+                "no ellipse fits the points (the eigenvalue iteration did not converge)",
+            )
+        })?
+        .complex_eigenvalues();
     let mut best: Option<(f64, Vector3<f64>)> = None;
     for lambda in eigenvalues.iter() {
         if lambda.im.abs() > 1e-9 * (1.0 + lambda.re.abs()) {

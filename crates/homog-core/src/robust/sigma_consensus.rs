@@ -179,15 +179,8 @@ pub struct SigmaConsensusScorer {
 }
 
 impl SigmaConsensusScorer {
-    /// The scorer for the squared threshold `t²`.
-    ///
-    /// ```
-    /// use homog_core::robust::{Scorer, SigmaConsensusScorer};
-    /// let s = SigmaConsensusScorer::new(9.0);
-    /// assert_eq!(s.cost(0.0), 0.0);
-    /// assert_eq!(s.cost(9.0), 9.0);
-    /// assert!(s.cost(1.0) > 1.0); // steeper than MSAC's r² inside the threshold
-    /// ```
+    /// The scorer for the squared threshold `t²`: cost 0 at `r = 0`, `t²` from the threshold
+    /// on, and steeper than MSAC's `r²` inside it.
     pub fn new(threshold_sq: f64) -> Self {
         SigmaConsensusScorer {
             threshold_sq,
@@ -276,6 +269,14 @@ pub(crate) fn irls(
 mod tests {
     use super::super::inliers::Inliers;
     use super::*;
+
+    #[test]
+    fn the_scorer_costs_zero_at_zero_and_t2_at_the_threshold() {
+        let s = SigmaConsensusScorer::new(9.0);
+        assert_eq!(s.cost(0.0), 0.0);
+        assert_eq!(s.cost(9.0), 9.0);
+        assert!(s.cost(1.0) > 1.0); // steeper than MSAC's r² inside the threshold
+    }
 
     /// Simpson's rule on `[a, b]` with `n` (even) intervals.
     fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
