@@ -15,9 +15,8 @@ use crate::robust::{
     Scorer, Scramble, Scratch, SigmaConsensusScorer, SoaData, UniformSampler, Workspace, KEEP_ROWS,
 };
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
+use crate::well_posed::COLLINEAR_FLATNESS;
 
-/// Scatter flatness `λmin/λmax` at or below which the input counts as exactly collinear.
-const COLLINEAR_FLATNESS: f64 = 1e-18;
 /// Robustly estimate `H` with `x_dst ~ H · x_src` from correspondences with outliers.
 ///
 /// Returns the homography (`h33 = 1`), the inlier mask and the loop's statistics. Errors:

@@ -8,8 +8,8 @@ use crate::normalize::Similarity;
 use crate::types::Point2;
 
 /// Scatter flatness `λmin/λmax` at or below which a point set counts as exactly collinear
-/// (the robust estimator's input check uses the same value).
-const COLLINEAR_FLATNESS: f64 = 1e-18;
+/// (here and in the robust estimator's input check).
+pub(crate) const COLLINEAR_FLATNESS: f64 = 1e-18;
 
 /// The number of distinct correspondences (pairs equal in all four coordinates count once).
 pub(crate) fn count_distinct(src: &[Point2], dst: &[Point2]) -> usize {
