@@ -12,7 +12,8 @@ PY=${PYTHON:-python3}
 "$PY" -m venv .venv
 .venv/bin/python -m pip install -q --upgrade pip
 .venv/bin/python -m pip install -q ".[test]"
-.venv/bin/python -m pytest -q tests/python
+# every optional test dependency is installed and the CLI built: a skipped test fails
+HOMOG_TEST_NO_SKIP=1 .venv/bin/python -m pytest -q tests/python
 
 echo "== cargo test --workspace --benches (each bench once, as a smoke test)"
 cargo test --workspace --benches

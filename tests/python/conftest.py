@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 from typing import NamedTuple
@@ -85,3 +86,27 @@ def broadcast_h(
     m[:, 2] = -c
     h = k @ np.vstack([r, d, f]) @ m
     return h / h[2, 2]
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Under ``HOMOG_TEST_NO_SKIP=1`` (set by ``scripts/test.sh``, the README's test command) a
+    skipped test is a failure: there every optional dependency is installed and the CLI is built,
+    so a skip means a test silently did not run (missing data, a stale binary, a broken import)."""
+    outcome = yield
+    report = outcome.get_result()
+    if report.skipped and not hasattr(report, "wasxfail") and os.environ.get("HOMOG_TEST_NO_SKIP") == "1":
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        report.outcome = "failed"
+        report.longrepr = f"skipped under HOMOG_TEST_NO_SKIP=1: {reason}"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    """The same for a whole module skipped at import (``pytest.importorskip``)."""
+    outcome = yield
+    report = outcome.get_result()
+    if report.skipped and os.environ.get("HOMOG_TEST_NO_SKIP") == "1":
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        report.outcome = "failed"
+        report.longrepr = f"skipped under HOMOG_TEST_NO_SKIP=1: {reason}"

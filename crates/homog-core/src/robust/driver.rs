@@ -193,10 +193,13 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
             verify,
             Residuals::Keep(&mut scratch.r2_alt),
         ) {
-            Outcome::SprtRejected { evaluated, inliers } => {
-                sprt.observe_rejected(inliers, evaluated);
+            // Both are bad models: their inlier fractions estimate SPRT's δ. The bailed ones
+            // matter most while the test is off — at low inlier ratios the prior δ can keep it
+            // off (ε ≤ 1.5 δ) until a rejection updated δ, which only bailed models can give.
+            Outcome::SprtRejected { evaluated, inliers }
+            | Outcome::Bailed { evaluated, inliers } => {
+                sprt.observe_bad_model(inliers, evaluated);
             }
-            Outcome::Bailed => {}
             Outcome::Scored { cost, inliers } => {
                 let contender = cost >= best_cost;
                 if contender && !(cfg.local_optimization && inliers > best_inliers) {

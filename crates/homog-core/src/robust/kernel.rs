@@ -111,8 +111,9 @@ pub(crate) enum Outcome {
     Scored { cost: f64, inliers: usize },
     /// Rejected by SPRT after `evaluated` points (`inliers` among them).
     SprtRejected { evaluated: usize, inliers: usize },
-    /// Its running cost passed the best cost: it cannot win.
-    Bailed,
+    /// Its running cost passed the best cost (and it cannot reach the best's inlier count):
+    /// it cannot win. After `evaluated` points, `inliers` among them.
+    Bailed { evaluated: usize, inliers: usize },
 }
 
 #[inline(always)]
@@ -143,8 +144,20 @@ const LANES: usize = 8;
 /// count is kept in f64 lanes (exact below 2⁵³): integer lanes from a float compare were
 /// extracted to eight scalar adds there (SSE2 has no 64-bit lane compare), which is slower;
 /// on the AVX2 path integer lanes are the faster choice.
+/// With `BOUND`, the sum is of [`Scorer::cost_bound`] instead of [`Scorer::cost`].
 #[inline(always)]
-fn block_cost<S: Scorer, const FMA: bool>(buf: &[f64], scorer: S, t2: f64) -> (f64, usize) {
+fn block_cost<S: Scorer, const FMA: bool, const BOUND: bool>(
+    buf: &[f64],
+    scorer: S,
+    t2: f64,
+) -> (f64, usize) {
+    let cost = |r2: f64| {
+        if BOUND {
+            scorer.cost_bound(r2)
+        } else {
+            scorer.cost(r2)
+        }
+    };
     let mut acc = [0.0f64; LANES];
     let mut cnt = [0u64; LANES];
     let mut cnt_f = [0.0f64; LANES];
@@ -152,7 +165,7 @@ fn block_cost<S: Scorer, const FMA: bool>(buf: &[f64], scorer: S, t2: f64) -> (f
     let tail = chunks.remainder();
     for ch in chunks {
         for l in 0..LANES {
-            acc[l] += scorer.cost(ch[l]);
+            acc[l] += cost(ch[l]);
             if FMA {
                 cnt[l] += u64::from(ch[l] < t2);
             } else {
@@ -167,7 +180,7 @@ fn block_cost<S: Scorer, const FMA: bool>(buf: &[f64], scorer: S, t2: f64) -> (f
         cnt_f.iter().sum::<f64>() as u64
     };
     for &r2 in tail {
-        c += scorer.cost(r2);
+        c += cost(r2);
         k += u64::from(r2 < t2);
     }
     (c, k as usize)
@@ -191,6 +204,9 @@ fn score_impl<S: Scorer, const FMA: bool>(
     // BLOCK: a bad model is usually rejected within the first, and the per-block checks are
     // cheap beside the residuals.
     let mut len = sprt.map_or(BLOCK, |s| s.first_block.min(BLOCK));
+    // A bounded scorer's exact cost is summed once at the end, over the kept residuals; the
+    // running cost (for the bail) is then its lower bound.
+    let bounded = S::BOUNDED && matches!(out, Residuals::Keep(_));
     while start < n {
         let end = (start + len).min(n);
         let len_now = end - start;
@@ -206,7 +222,11 @@ fn score_impl<S: Scorer, const FMA: bool>(
             &d.v[start..end],
             dst,
         );
-        let (c, k) = block_cost::<S, FMA>(dst, scorer, t2);
+        let (c, k) = if bounded {
+            block_cost::<S, FMA, true>(dst, scorer, t2)
+        } else {
+            block_cost::<S, FMA, false>(dst, scorer, t2)
+        };
         cost += c;
         inliers += k;
         if let Some(s) = sprt {
@@ -220,10 +240,16 @@ fn score_impl<S: Scorer, const FMA: bool>(
         }
         // it can neither win on cost nor reach more inliers than the best
         if cost > best_cost && inliers + (n - end) <= best_inliers {
-            return Outcome::Bailed;
+            return Outcome::Bailed {
+                evaluated: end,
+                inliers,
+            };
         }
         start = end;
         len = (2 * len).min(BLOCK);
+    }
+    if let (true, Residuals::Keep(o)) = (bounded, &out) {
+        cost = cost_of(&o[..n], scorer).0;
     }
     Outcome::Scored { cost, inliers }
 }

@@ -18,6 +18,16 @@ pub(crate) trait Scorer: Copy + Send + Sync {
     /// compaction then stores 1 instead of computing each weight. No default, so that a
     /// scorer with its own weights cannot inherit `true` by accident.
     const HARD: bool;
+    /// Whether [`Scorer::cost_bound`] is cheaper than [`Scorer::cost`]: the scoring kernel
+    /// then sums the bound block by block (for its early bail) and the exact cost once, over
+    /// the kept residuals of a model it scored to the end.
+    const BOUNDED: bool = false;
+    /// A lower bound of [`Scorer::cost`] (`cost` itself unless [`Scorer::BOUNDED`]): the
+    /// kernel's early bail on the running cost stays exact with it.
+    #[inline(always)]
+    fn cost_bound(&self, r2: f64) -> f64 {
+        self.cost(r2)
+    }
     /// Weight of an inlier in the weighted polish (1 for hard scorers).
     #[inline(always)]
     fn weight(&self, r2: f64) -> f64 {

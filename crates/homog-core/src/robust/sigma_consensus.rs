@@ -199,6 +199,18 @@ impl PartialEq for SigmaConsensusScorer {
 
 impl Scorer for SigmaConsensusScorer {
     const HARD: bool = false;
+    const BOUNDED: bool = true;
+    /// MSAC's `min(r², t²)`: the loss is concave in `s = r²/t²` (its derivative, the weight,
+    /// falls), with `loss(0) = 0` and `loss(1) = 1`, so `loss(s) ≥ s` — and so is the table's
+    /// piecewise-linear interpolation through points of it.
+    #[inline(always)]
+    fn cost_bound(&self, r2: f64) -> f64 {
+        if r2 < self.threshold_sq {
+            r2
+        } else {
+            self.threshold_sq
+        }
+    }
     #[inline(always)]
     fn cost(&self, r2: f64) -> f64 {
         // NaN fails the comparison and costs t²
@@ -276,6 +288,58 @@ mod tests {
         assert_eq!(s.cost(0.0), 0.0);
         assert_eq!(s.cost(9.0), 9.0);
         assert!(s.cost(1.0) > 1.0); // steeper than MSAC's r² inside the threshold
+    }
+
+    #[test]
+    fn the_kernels_bound_is_below_the_cost_and_the_kept_score_is_exact() {
+        use super::super::kernel::{score_out, test_data, Outcome, Residuals, BLOCK};
+        let s = SigmaConsensusScorer::new(0.04);
+        for i in 0..=20_000 {
+            let r2 = 0.05 * f64::from(i) / 20_000.0;
+            assert!(s.cost_bound(r2) <= s.cost(r2), "r² = {r2}");
+        }
+        // kept residuals (bound while scoring, exact sum at the end) against the exact sum
+        // block by block (discarded residuals)
+        let d = test_data(1000);
+        let h = [1.0, 0.1, 0.02, -0.05, 0.95, 0.01, 0.01, 0.02, 1.0];
+        let isa = Isa::detect();
+        let (mut buf, mut kept) = ([0.0; BLOCK], vec![0.0; 1000]);
+        let inf = f64::INFINITY;
+        let a = score_out(
+            isa,
+            &h,
+            &d,
+            s,
+            inf,
+            usize::MAX,
+            None,
+            Residuals::Discard(&mut buf),
+        );
+        let b = score_out(
+            isa,
+            &h,
+            &d,
+            s,
+            inf,
+            usize::MAX,
+            None,
+            Residuals::Keep(&mut kept),
+        );
+        let (
+            Outcome::Scored {
+                cost: ca,
+                inliers: ia,
+            },
+            Outcome::Scored {
+                cost: cb,
+                inliers: ib,
+            },
+        ) = (a, b)
+        else {
+            panic!("{a:?} {b:?}");
+        };
+        assert_eq!(ia, ib);
+        assert!((ca - cb).abs() <= 1e-12 * ca, "{ca} {cb}");
     }
 
     /// Simpson's rule on `[a, b]` with `n` (even) intervals.

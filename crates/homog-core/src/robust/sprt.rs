@@ -1,7 +1,8 @@
 //! SPRT verification (Chum & Matas, "Optimal randomized RANSAC", PAMI 2008): score a
 //! hypothesis point by point and reject it as soon as the likelihood ratio of "bad model"
 //! (a point is an inlier with probability δ) against "good model" (probability ε) exceeds `A`.
-//! ε comes from the best model so far, δ is estimated from the rejected models, and `A` is the
+//! ε comes from the best model so far, δ is estimated from the bad models (those SPRT rejected
+//! and those the kernel stopped scoring because they could not beat the best), and `A` is the
 //! optimal threshold for a model that costs `t_M` point evaluations to generate.
 
 /// Cost of generating one model, in point evaluations (sampling + solve + checks).
@@ -57,8 +58,10 @@ impl Sprt {
         self.recompute();
     }
 
-    /// Record a rejected model's observed inlier fraction.
-    pub fn observe_rejected(&mut self, inliers: usize, evaluated: usize) {
+    /// Record a bad model's observed inlier fraction: one SPRT rejected, or one the kernel
+    /// stopped scoring because it could not beat the best (`inliers` of the `evaluated`
+    /// points).
+    pub fn observe_bad_model(&mut self, inliers: usize, evaluated: usize) {
         self.delta_inliers += inliers as f64;
         self.delta_points += evaluated as f64;
         let d = (self.delta_inliers / self.delta_points).clamp(1e-6, 0.5);
@@ -131,5 +134,20 @@ mod tests {
         s.set_epsilon(0.2);
         assert!(s.a < a_half);
         assert!(s.log_in < 0.0 && s.log_out > 0.0);
+    }
+
+    #[test]
+    fn bad_models_switch_the_test_on_at_low_inlier_ratios() {
+        // 1 % inliers is below 1.5 × the prior δ: the test starts off, and only the bad
+        // models the kernel scored to the end (no rejection can happen while it is off) can
+        // lower δ and switch it on.
+        let mut s = Sprt::new();
+        s.set_epsilon(0.01);
+        assert!(!s.active());
+        for _ in 0..3 {
+            s.observe_bad_model(1, 3000);
+        }
+        assert!(s.active(), "δ = {}", s.delta);
+        assert!(s.delta < 0.005);
     }
 }
