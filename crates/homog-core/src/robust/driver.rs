@@ -15,7 +15,6 @@ use super::termination::required_draws;
 use super::workspace::Scratch;
 use crate::solvers::minimal::check_sample;
 use crate::solvers::solve_4pt;
-use crate::types::Matrix9;
 
 /// Loop settings resolved from the options.
 #[derive(Debug, Clone, Copy)]
@@ -40,10 +39,6 @@ pub(crate) struct LoopResult {
     pub stop: StopReason,
     /// Whether the scratch's inlier set (`Scratch::inl`) is the best model's.
     pub inliers_current: bool,
-    /// When the best model is a refit of exactly its own inlier set (the LO settled: see
-    /// [`local_optimization`]) and `inliers_current`: that refit's normal matrix. The polish
-    /// would refit the same set again.
-    pub settled: Option<Matrix9>,
 }
 
 /// Standard deviations of the inlier ratio the termination bound subtracts (see `bound`):
@@ -98,9 +93,6 @@ struct Best {
     /// Pass rate of minimal samples of its inliers, once computed (lazily, at the first stop
     /// check: most bests are superseded before the loop could stop on them).
     pass: Option<f64>,
-    /// The normal matrix of the refit that gave `h`, when it was fitted on exactly the
-    /// inliers of `h` (see [`local_optimization`]).
-    settled: Option<Matrix9>,
 }
 
 isa_dispatch! {
@@ -207,7 +199,6 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
                     cost,
                     inliers,
                     pass: None,
-                    settled: None,
                 };
                 // `scratch.r2` holds the candidate's residuals from here on.
                 std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
@@ -237,10 +228,6 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
             }
         }
     };
-    let settled = best
-        .as_ref()
-        .and_then(|b| b.settled)
-        .filter(|_| inl_is_best);
     LoopResult {
         h: best.map(|b| b.h),
         iterations,
@@ -248,19 +235,14 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
         lo_runs,
         stop,
         inliers_current: inl_is_best,
-        settled,
     }
 }
 
 /// LO on a new best or a contender `best` (`scratch.r2` holds its residuals): weighted DLT
 /// refits on its inliers while each lowers its cost, at most [`LO_MAX_STEPS`]; on return
 /// `scratch.r2` holds the residuals of the (possibly improved) model, and the return value
-/// says whether `scratch.inl` holds its inliers.
-///
-/// When a refit keeps its support, a hard scorer's LO checks whether the refit's inliers are
-/// the very rows it was fitted on (all of them: at most [`LO_MAX_INLIERS`]); then the model is
-/// settled — refitting would give it again — `scratch.inl` is its inlier set, and
-/// `best.settled` keeps the refit's normal matrix for the polish and the verdict.
+/// says whether `scratch.inl` holds its inliers. A refit that keeps the inlier count ends
+/// the run.
 fn local_optimization<S: Scorer>(
     isa: Isa,
     d: &SoaData,
@@ -296,19 +278,7 @@ fn local_optimization<S: Scorer>(
         best.h = r.h;
         best.cost = cost;
         best.inliers = inliers;
-        best.settled = None;
         if same_support {
-            // the inlier set is settled: a refit would repeat it
-            let t2 = scorer.threshold_sq();
-            if S::HARD
-                && all <= LO_MAX_INLIERS
-                && scratch
-                    .inl
-                    .is_support_of(isa, &scratch.r2, t2, &mut scratch.mask)
-            {
-                best.settled = Some(r.normal);
-                current = true;
-            }
             break;
         }
     }
@@ -328,99 +298,4 @@ fn bound(inliers: usize, n: usize, confidence: f64, acceptance: f64) -> usize {
     };
     let w_low = (w - k * (w * (1.0 - w) / n as f64).sqrt()).max(0.5 * w);
     required_draws(w_low, confidence, acceptance)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::super::kernel::residuals;
-    use super::super::prepare::{load, Scramble};
-    use super::super::sampler::UniformSampler;
-    use super::super::scorer::MsacScorer;
-    use super::*;
-    use crate::types::Point2;
-
-    /// 150 noisy correspondences under a perspective map, every third an outlier.
-    fn data() -> (Vec<Point2>, Vec<Point2>) {
-        let mut rng = Rng::new(7);
-        let mut uni =
-            |a: f64, b: f64| a + (b - a) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64);
-        let (mut src, mut dst) = (Vec::new(), Vec::new());
-        for i in 0..150 {
-            let (x, y) = (uni(0.0, 1280.0), uni(0.0, 720.0));
-            let w = 1.0 + 1e-4 * x - 5e-5 * y;
-            let (u, v) = (
-                (1.1 * x + 0.05 * y + 12.0) / w,
-                (-0.03 * x + 0.95 * y + 7.0) / w,
-            );
-            src.push(Point2::new(x, y));
-            dst.push(if i % 3 == 0 {
-                Point2::new(uni(0.0, 1280.0), uni(0.0, 720.0))
-            } else {
-                Point2::new(u + uni(-1.0, 1.0), v + uni(-1.0, 1.0))
-            });
-        }
-        (src, dst)
-    }
-
-    #[test]
-    fn a_settled_model_is_the_refit_of_its_own_inliers() {
-        let (src, dst) = data();
-        let n = src.len();
-        let isa = Isa::detect();
-        let (mut d, mut scratch) = (SoaData::default(), Scratch::default());
-        let loaded = load(isa, &src, &dst, Scramble::new(n), &mut d, &mut scratch.rows).unwrap();
-        scratch.resize(&d);
-        let t = 3.0 * loaded.sides[1].unwrap().0.scale;
-        let scorer = MsacScorer {
-            threshold_sq: t * t,
-        };
-        let cfg = LoopConfig {
-            confidence: 0.999,
-            max_iterations: 10_000,
-            min_iterations: 0,
-            max_draws: 1_000_000,
-            local_optimization: true,
-            isa,
-            diameter: loaded.extent[0].hypot(loaded.extent[1]),
-        };
-        let mut settled = 0;
-        for seed in 0..16 {
-            let res = hypothesise_and_verify(
-                isa,
-                &d,
-                scorer,
-                &mut UniformSampler::new(n, seed),
-                &cfg,
-                &mut scratch,
-            );
-            let (Some(normal), Some(h)) = (res.settled, res.h) else {
-                continue;
-            };
-            settled += 1;
-            assert!(res.inliers_current);
-            // `scratch.inl` is the inlier set of `h`…
-            let mut r2 = vec![0.0; n];
-            residuals(isa, &h, &d, &mut r2);
-            let mut mask = Vec::new();
-            assert!(
-                scratch
-                    .inl
-                    .is_support_of(isa, &r2, scorer.threshold_sq, &mut mask),
-                "seed {seed}"
-            );
-            // …and refitting it gives `h` and the same normal matrix back
-            let r = refit(isa, &scratch.inl, &h).unwrap();
-            assert!(
-                (r.normal - normal).norm() <= 1e-12 * normal.norm(),
-                "seed {seed}"
-            );
-            let (a, b) = (
-                nalgebra::SVector::from(h).normalize(),
-                nalgebra::SVector::from(r.h).normalize(),
-            );
-            let dist = (a - b).norm().min((a + b).norm());
-            assert!(dist < 1e-9, "seed {seed}: {dist:e}");
-        }
-        assert!(settled >= 8, "only {settled} of 16 seeds settled"); // 15 measured
-    }
 }

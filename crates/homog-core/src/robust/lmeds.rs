@@ -137,7 +137,6 @@ pub(crate) fn search<Smp: Sampler>(
         lo_runs: 0,
         stop,
         inliers_current: false,
-        settled: None,
     };
     (result, threshold_sq)
 }

@@ -123,13 +123,8 @@ pub(crate) fn polish<S: Scorer>(
         scratch.eval_inliers(isa, &hn, d, scorer);
     }
     // the normal matrix of the final inlier set, when the last refit was fitted on it
-    let mut normal = res.settled;
-    // a model the LO settled is the refit of its own inliers already: no polish round
-    let mut rounds = if normal.is_some() {
-        0
-    } else {
-        POLISH_MAX_ROUNDS
-    };
+    let mut normal = None;
+    let mut rounds = POLISH_MAX_ROUNDS;
     // MAGSAC++'s polish is the σ-consensus++ IRLS from the loop's model, over the wider band
     // of SIGMA_POLISH_BAND thresholds, instead of the DLT rounds
     let sigma_band = setup
