@@ -11,6 +11,64 @@ use super::scorer::Scorer;
 /// The arrays are padded with zero-weight entries to a multiple of this.
 pub(crate) const PAD: usize = 4;
 
+/// A set of rows as a bitset: bit `i % 64` of word `i / 64` for row `i`, sized for a number
+/// of rows (the bits past it are clear).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub(crate) struct RowBits {
+    words: Vec<u64>,
+}
+
+impl RowBits {
+    /// Make it the empty set of `n` rows; its words, for a kernel to fill.
+    pub fn clear(&mut self, n: usize) -> &mut [u64] {
+        self.words.clear();
+        self.words.resize(n.div_ceil(64), 0);
+        &mut self.words
+    }
+
+    /// Add row `i` when `on` (a set bit stays set).
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, on: bool) {
+        self.words[i / 64] |= u64::from(on) << (i % 64);
+    }
+
+    /// The words, bit `i % 64` of word `i / 64` for row `i`.
+    pub fn words(&self) -> &[u64] {
+        &self.words
+    }
+
+    /// Whether row `i` is in the set.
+    #[cfg(test)]
+    pub fn contains(&self, i: usize) -> bool {
+        (self.words[i / 64] >> (i % 64)) & 1 != 0
+    }
+
+    /// The rows in the set, in order.
+    #[cfg(test)]
+    pub fn ones(&self) -> impl Iterator<Item = usize> + '_ {
+        self.words.iter().enumerate().flat_map(|(k, &w)| {
+            let mut w = w;
+            std::iter::from_fn(move || {
+                (w != 0).then(|| {
+                    let b = w.trailing_zeros() as usize;
+                    w &= w - 1;
+                    64 * k + b
+                })
+            })
+        })
+    }
+
+    /// The number of rows in the set.
+    pub fn count(&self) -> usize {
+        self.words.iter().map(|w| w.count_ones() as usize).sum()
+    }
+
+    /// The bytes it holds (its capacity).
+    pub fn capacity_bytes(&self) -> usize {
+        self.words.capacity() * 8
+    }
+}
+
 /// Inliers of one model (in the data's normalised frame).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Inliers {
@@ -20,11 +78,9 @@ pub(crate) struct Inliers {
     pub v: Vec<f64>,
     /// The scorer's weight of each inlier (> 0); 0 in the padding.
     pub w: Vec<f64>,
-    /// Which rows of the data are inliers: bit `i % 4` of byte `i / 4` for row `i` (one byte
-    /// per 4 rows, as the compaction's 4-row steps produce them, instead of compacted row
-    /// indices — a 16-byte shuffle and store per step, for what only the polish's convergence
-    /// test and the final mask read).
-    pub mask: Vec<u8>,
+    /// Which rows of the data are inliers (a bitset rather than compacted row indices: only
+    /// the polish's convergence test and the final mask read it).
+    pub mask: RowBits,
     /// Number of rows of the data the mask covers.
     pub rows_n: usize,
     /// Number of inliers (the arrays hold `len` rounded up to [`PAD`]).
@@ -40,7 +96,6 @@ impl Inliers {
         for a in self.columns() {
             a.resize(n + PAD, 0.0);
         }
-        self.mask.resize(n.div_ceil(4), 0);
         self.rows_n = n;
         let cols = [&d.x[..n], &d.y[..n], &d.u[..n], &d.v[..n]];
         let Inliers {
@@ -55,6 +110,7 @@ impl Inliers {
         let out = [&mut x[..], &mut y[..], &mut u[..], &mut v[..], &mut w[..]];
         #[cfg(target_arch = "x86_64")]
         if let Isa::Avx2Fma(_) = isa {
+            let mask = mask.clear(n);
             // SAFETY: an `Isa::Avx2Fma` holds a token that only `Isa::detect` makes, after
             // detecting AVX2 and FMA.
             #[allow(unsafe_code)]
@@ -73,13 +129,14 @@ impl Inliers {
             return self.finish(k);
         }
         let _ = isa;
+        mask.clear(n);
         let k = compact_portable(cols, &r2[..n], scorer, out, mask);
         self.finish(k)
     }
 
     /// Only the rows of the inliers (`r2 < t2`, the scorer's support) and their count, not
     /// their coordinates, which keep whatever they held: for a last pass whose inliers are
-    /// read only as rows and counted (one compare per 4 rows instead of a compaction).
+    /// read only as rows and counted (one compare per row instead of a compaction).
     pub fn mark_rows(&mut self, isa: Isa, r2: &[f64], t2: f64) -> usize {
         let n = r2.len();
         self.len = row_mask(isa, r2, t2, &mut self.mask);
@@ -111,23 +168,18 @@ impl Inliers {
     /// Rows of the inliers (in the sorted data), in order.
     #[cfg(test)]
     pub fn rows(&self) -> impl Iterator<Item = usize> + '_ {
-        let bytes = &self.mask[..self.rows_n.div_ceil(4)];
-        bytes.iter().enumerate().flat_map(|(b, &m)| {
-            (0..4)
-                .filter(move |i| m & (1 << i) != 0)
-                .map(move |i| 4 * b + i)
-        })
+        self.mask.ones()
     }
 
     /// The inlier mask in input order, where row `k` holds input `order`'s k-th (branch-free:
-    /// one store per row, four rows per mask byte).
+    /// one store per row, 64 rows per mask word).
     pub fn input_mask(&self, order: Scramble) -> Vec<bool> {
         let n = self.rows_n;
         let mut out = vec![false; n];
         let mut inputs = order.inputs();
-        for &m in &self.mask[..n.div_ceil(4)] {
-            for (b, i) in (0..4).zip(inputs.by_ref()) {
-                out[i] = (m >> b) & 1 != 0;
+        for &w in self.mask.words() {
+            for (b, i) in (0..64).zip(inputs.by_ref()) {
+                out[i] = (w >> b) & 1 != 0;
             }
         }
         out
@@ -135,16 +187,14 @@ impl Inliers {
 
     /// Whether these are exactly the rows with `r2 < t2` (the support of the residuals `r2`
     /// over the same data), by one [`row_mask`] pass into the scratch `mask` — no compaction.
-    pub fn is_support_of(&self, isa: Isa, r2: &[f64], t2: f64, mask: &mut Vec<u8>) -> bool {
+    pub fn is_support_of(&self, isa: Isa, r2: &[f64], t2: f64, mask: &mut RowBits) -> bool {
         let k = row_mask(isa, r2, t2, mask);
-        let nb = self.rows_n.div_ceil(4);
-        k == self.len && mask.len() == nb && self.mask[..nb] == mask[..]
+        k == self.len && r2.len() == self.rows_n && self.mask == *mask
     }
 
     /// Whether both hold the same rows.
     pub fn same_rows(&self, other: &Inliers) -> bool {
-        let nb = self.rows_n.div_ceil(4);
-        self.rows_n == other.rows_n && self.mask[..nb] == other.mask[..nb]
+        self.rows_n == other.rows_n && self.mask == other.mask
     }
 
     /// The arrays up to the padding.
@@ -165,56 +215,47 @@ impl Inliers {
     }
 }
 
-/// The inlier bits of the rows with `r2 < t2` into `mask` (resized to `r2.len().div_ceil(4)`
-/// bytes, bit `i % 4` of byte `i / 4` for row `i`, as the compaction writes them); the count.
-pub(crate) fn row_mask(isa: Isa, r2: &[f64], t2: f64, mask: &mut Vec<u8>) -> usize {
-    let n = r2.len();
-    mask.resize(n.div_ceil(4), 0);
+/// The rows with `r2 < t2` into `mask` (made a set of `r2.len()` rows); their count.
+pub(crate) fn row_mask(isa: Isa, r2: &[f64], t2: f64, mask: &mut RowBits) -> usize {
     #[cfg(target_arch = "x86_64")]
     if let Isa::Avx2Fma(_) = isa {
+        let words = mask.clear(r2.len());
         // SAFETY: an `Isa::Avx2Fma` holds a token that only `Isa::detect` makes, after
         // detecting AVX2 and FMA.
         #[allow(unsafe_code)]
-        return unsafe { row_mask_avx2(r2, t2, mask) };
+        unsafe {
+            row_mask_avx2(r2, t2, words);
+        }
+        return mask.count();
     }
     let _ = isa;
-    let mut k = 0usize;
-    for (b, chunk) in mask.iter_mut().zip(r2.chunks(4)) {
-        let mut m = 0u8;
-        for (i, &r) in chunk.iter().enumerate() {
-            m |= u8::from(r < t2) << i;
-        }
-        *b = m;
-        k += m.count_ones() as usize;
+    mask.clear(r2.len());
+    for (i, &r) in r2.iter().enumerate() {
+        mask.set(i, r < t2);
     }
-    k
+    mask.count()
 }
 
 /// [`Inliers::compact`] in plain Rust: `cols` are the data's `x, y, u, v`, `out` the inlier
-/// arrays `x, y, u, v, w` (each at least `n + PAD` long), `mask` the row mask.
+/// arrays `x, y, u, v, w` (each at least `n + PAD` long), `mask` the (empty) row set.
 fn compact_portable<S: Scorer>(
     [x, y, u, v]: [&[f64]; 4],
     r2: &[f64],
     scorer: S,
     [ox, oy, ou, ov, ow]: [&mut [f64]; 5],
-    mask: &mut [u8],
+    mask: &mut RowBits,
 ) -> usize {
-    let n = r2.len();
     let mut k = 0usize;
-    for (b, byte) in mask.iter_mut().enumerate() {
-        let mut m = 0u8;
-        for i in 4 * b..(4 * b + 4).min(n) {
-            let w = scorer.weight(r2[i]);
-            ox[k] = x[i];
-            oy[k] = y[i];
-            ou[k] = u[i];
-            ov[k] = v[i];
-            ow[k] = w;
-            let ok = w > 0.0;
-            m |= u8::from(ok) << (i - 4 * b);
-            k += usize::from(ok);
-        }
-        *byte = m;
+    for (i, &r) in r2.iter().enumerate() {
+        let w = scorer.weight(r);
+        ox[k] = x[i];
+        oy[k] = y[i];
+        ou[k] = u[i];
+        ov[k] = v[i];
+        ow[k] = w;
+        let ok = w > 0.0;
+        mask.set(i, ok);
+        k += usize::from(ok);
     }
     k
 }
@@ -241,42 +282,39 @@ const PACK64: [[i32; 8]; 16] = {
     t
 };
 
-/// The inlier bits of the rows with `r2 < t2` into `mask` (bit `i % 4` of byte `i / 4`, as
-/// [`Inliers::compact`] writes them; `mask` holds `r2.len().div_ceil(4)` bytes); the inlier count.
+/// The bits of the rows with `r2 < t2` into `words` (a [`RowBits`]'s, one per 64 rows, each
+/// overwritten): each 4-row compare's movemask ORed in at bit `j % 64`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[allow(unsafe_code)]
-fn row_mask_avx2(r2: &[f64], t2: f64, mask: &mut [u8]) -> usize {
+fn row_mask_avx2(r2: &[f64], t2: f64, words: &mut [u64]) {
     use std::arch::x86_64::{
         _mm256_cmp_pd, _mm256_loadu_pd, _mm256_movemask_pd, _mm256_set1_pd, _CMP_LT_OQ,
     };
-    let n = r2.len();
-    let n4 = n / 4 * 4;
-    assert!(mask.len() >= n.div_ceil(4));
     let t2v = _mm256_set1_pd(t2);
-    let mut k = 0usize;
-    for (b, chunk) in mask[..n4 / 4].iter_mut().zip(r2.chunks_exact(4)) {
-        // SAFETY: `chunk` holds 4 entries
-        let r = unsafe { _mm256_loadu_pd(chunk.as_ptr()) };
-        let m = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r, t2v)) as u8;
-        *b = m;
-        k += m.count_ones() as usize;
-    }
-    if n4 < n {
-        let mut m = 0u8;
-        for (i, &r) in r2[n4..].iter().enumerate() {
-            m |= u8::from(r < t2) << i;
+    for (word, rows) in words.iter_mut().zip(r2.chunks(64)) {
+        let mut m = 0u64;
+        let steps = rows.chunks_exact(4);
+        let tail = steps.remainder();
+        for (s, chunk) in steps.enumerate() {
+            // SAFETY: `chunk` holds 4 entries
+            let r = unsafe { _mm256_loadu_pd(chunk.as_ptr()) };
+            let bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r, t2v)) as u64;
+            m |= bits << (4 * s);
         }
-        mask[n4 / 4] = m;
-        k += m.count_ones() as usize;
+        let done = rows.len() - tail.len();
+        for (i, &r) in tail.iter().enumerate() {
+            m |= u64::from(r < t2) << (done + i);
+        }
+        *word = m;
     }
-    k
 }
 
 /// [`compact_portable`] with AVX2: the rows with `r2 < t2` into `out` (`x, y, u, v` and, in
-/// `w`, their `r2` — the caller turns it into weights — or, with `HARD`, the weight 1; `mask`
-/// gets the inlier bits, four rows per byte), 4 rows per step by table-driven permutes. The
-/// number of inliers.
+/// `w`, their `r2` — the caller turns it into weights — or, with `HARD`, the weight 1; `mask`,
+/// a [`RowBits`]'s words, all clear, gets the inlier bits: each step's 4-bit movemask ORed
+/// into its word at bit `j % 64`), 4 rows per step by table-driven permutes. The number of
+/// inliers.
 ///
 /// Its memory safety does not depend on the caller: the stores go through raw pointers (a
 /// bounds-checked store per lane would cost the compaction its speed), so the lengths they
@@ -291,7 +329,7 @@ fn compact_avx2<const HARD: bool>(
     r2: &[f64],
     t2: f64,
     [ox, oy, ou, ov, ow]: [&mut [f64]; 5],
-    mask: &mut [u8],
+    mask: &mut [u64],
 ) -> usize {
     use std::arch::x86_64::{
         __m256d, _mm256_castpd_si256, _mm256_castsi256_pd, _mm256_cmp_pd, _mm256_loadu_pd,
@@ -306,8 +344,8 @@ fn compact_avx2<const HARD: bool>(
     assert!([ox.len(), oy.len(), ou.len(), ov.len(), ow.len()]
         .iter()
         .all(|&l| l >= n + PAD));
-    // one mask byte per 4 rows
-    assert!(mask.len() >= n.div_ceil(4));
+    // one mask word per 64 rows
+    assert!(mask.len() >= n.div_ceil(64));
     let t2v = _mm256_set1_pd(t2);
     let ones = _mm256_set1_pd(1.0);
     let mut k = 0usize;
@@ -324,8 +362,8 @@ fn compact_avx2<const HARD: bool>(
     let mut j = 0;
     while j < n4 {
         // SAFETY: `j + 4 ≤ n4 ≤ n` for the loads; the stores write 4 lanes at `k ≤ j`, inside
-        // the `n + PAD` entries of every output array, and one mask byte at `j / 4 <
-        // n.div_ceil(4)` (all asserted above); `m < 16`, the table's rows.
+        // the `n + PAD` entries of every output array, and the mask word `j / 64 <
+        // n.div_ceil(64)` (all asserted above); `m < 16`, the table's rows.
         unsafe {
             let r = _mm256_loadu_pd(pr.add(j));
             let m = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r, t2v)) as usize;
@@ -339,24 +377,21 @@ fn compact_avx2<const HARD: bool>(
             _mm256_storeu_pd(qv.add(k), pack(_mm256_loadu_pd(pv.add(j))));
             // lanes past the packed ones are overwritten by the next step or the padding
             _mm256_storeu_pd(qw.add(k), if HARD { ones } else { pack(r) });
-            *qm.add(j / 4) = m as u8;
+            *qm.add(j / 64) |= (m as u64) << (j % 64);
             k += m.count_ones() as usize;
         }
         j += 4;
     }
-    if n4 < n {
-        let mut m = 0u8;
-        for i in n4..n {
-            ox[k] = x[i];
-            oy[k] = y[i];
-            ou[k] = u[i];
-            ov[k] = v[i];
-            ow[k] = if HARD { 1.0 } else { r2[i] };
-            let ok = r2[i] < t2;
-            m |= u8::from(ok) << (i - n4);
-            k += usize::from(ok);
-        }
-        mask[n4 / 4] = m;
+    // the last rows
+    for i in n4..n {
+        ox[k] = x[i];
+        oy[k] = y[i];
+        ou[k] = u[i];
+        ov[k] = v[i];
+        ow[k] = if HARD { 1.0 } else { r2[i] };
+        let ok = r2[i] < t2;
+        mask[i / 64] |= u64::from(ok) << (i % 64);
+        k += usize::from(ok);
     }
     k
 }
@@ -410,9 +445,38 @@ mod tests {
     }
 
     #[test]
+    fn row_bits_set_test_iterate_count_and_compare() {
+        let mut a = RowBits::default();
+        assert_eq!(a.clear(130).len(), 3);
+        for i in [0, 5, 63, 64, 127, 129] {
+            a.set(i, true);
+        }
+        a.set(7, false);
+        assert!(a.contains(63) && a.contains(64) && !a.contains(7) && !a.contains(128));
+        assert_eq!(a.ones().collect::<Vec<_>>(), [0, 5, 63, 64, 127, 129]);
+        assert_eq!(a.count(), 6);
+        let mut b = a.clone();
+        assert_eq!(a, b);
+        b.set(1, true);
+        assert_ne!(a, b);
+        // clearing empties the set, and sets of different sizes differ
+        b.clear(130);
+        assert_eq!((b.count(), b.ones().next()), (0, None));
+        let mut c = RowBits::default();
+        c.clear(200);
+        assert_ne!(b, c);
+    }
+
+    #[test]
     fn both_kernels_compact_and_sum_the_same() {
-        // every 4-bit inlier pattern appears, plus a tail of 3
-        let n = 16 * 4 * 3 + 3;
+        // every 4-bit inlier pattern appears, plus a tail of 3; and sizes at and just past
+        // whole mask words
+        for n in [16 * 4 * 3 + 3, 128, 130, 67, 3] {
+            both_kernels_agree_at(n);
+        }
+    }
+
+    fn both_kernels_agree_at(n: u32) {
         let d = SoaData {
             x: (0..n).map(|i| (f64::from(i) * 0.37).sin()).collect(),
             y: (0..n).map(|i| (f64::from(i) * 0.11).cos()).collect(),
@@ -432,15 +496,29 @@ mod tests {
             let sc = super::super::scorer::TukeyScorer {
                 threshold_sq: scorer_t2,
             };
+            let want: Vec<usize> = (0..n as usize).filter(|&i| r2[i] < scorer_t2).collect();
             let (mut a, mut b) = (Inliers::default(), Inliers::default());
             let ka = a.compact(Isa::Baseline, &d, &r2, sc);
             let kb = b.compact(Isa::detect(), &d, &r2, sc);
-            assert_eq!(ka, kb);
-            assert_eq!(a.rows().collect::<Vec<_>>(), b.rows().collect::<Vec<_>>());
+            assert_eq!((ka, kb), (want.len(), want.len()), "n = {n}");
+            assert_eq!(a.rows().collect::<Vec<_>>(), want, "n = {n}");
+            assert_eq!(b.rows().collect::<Vec<_>>(), want, "n = {n}");
             assert!(a.same_rows(&b));
-            let mut c = Inliers::default();
-            assert_eq!(c.mark_rows(Isa::detect(), &r2, scorer_t2), ka);
-            assert!(c.same_rows(&a));
+            for isa in [Isa::Baseline, Isa::detect()] {
+                let mut c = Inliers::default();
+                assert_eq!(c.mark_rows(isa, &r2, scorer_t2), ka, "{isa:?}, n = {n}");
+                assert!(c.same_rows(&a), "{isa:?}, n = {n}");
+                // the support test agrees, and tells a changed set
+                let mut scratch = RowBits::default();
+                assert!(a.is_support_of(isa, &r2, scorer_t2, &mut scratch));
+                let mut moved = r2.clone();
+                moved[n as usize / 2] = if moved[n as usize / 2] < scorer_t2 {
+                    4.0
+                } else {
+                    0.25
+                };
+                assert!(!a.is_support_of(isa, &moved, scorer_t2, &mut scratch));
+            }
             let p = a.padded();
             assert_eq!(&a.w[..p], &b.w[..p]);
             assert_eq!(&a.u[..p], &b.u[..p]);

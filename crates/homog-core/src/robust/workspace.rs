@@ -7,7 +7,7 @@
 //! [`KEEP_ROWS`] rows is released after its call ([`Workspace::trim`]); calls up to that size —
 //! every image-matching workload — keep their buffers.
 
-use super::inliers::Inliers;
+use super::inliers::{Inliers, RowBits};
 use super::isa::Isa;
 use super::kernel::{residuals, SoaData};
 use super::scorer::Scorer;
@@ -38,7 +38,7 @@ impl Workspace {
                 .map(f64s)
                 .iter()
                 .sum::<usize>()
-                + i.mask.capacity()
+                + i.mask.capacity_bytes()
         };
         let Workspace {
             d,
@@ -53,7 +53,7 @@ impl Workspace {
             + f64s(&s.r2_alt)
             + inl(&s.inl)
             + inl(&s.inl_alt)
-            + s.mask.capacity()
+            + s.mask.capacity_bytes()
     }
 
     /// Release every buffer when they are sized for more than [`KEEP_ROWS`] rows (see the
@@ -80,7 +80,7 @@ pub(crate) struct Scratch {
     /// A second inlier set (the LM's band, the previous polish round's).
     pub inl_alt: Inliers,
     /// A row mask (the polish's convergence test).
-    pub mask: Vec<u8>,
+    pub mask: RowBits,
 }
 
 impl Scratch {
