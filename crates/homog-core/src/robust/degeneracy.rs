@@ -287,6 +287,8 @@ fn line_sums_avx2([u, v, w]: [&[f64]; 3], band: Option<Band>) -> ([f64; 6], usiz
     };
     let n = u.len();
     debug_assert!(n.is_multiple_of(PAD) && v.len() == n && w.len() == n);
+    // every column `n` long and the loop bound `j + 4 ≤ n`: the loads' bounds checks fold
+    let (v, w) = (&v[..n], &w[..n]);
     let (c, nrm, tol) = band.map_or(([0.0; 2], [0.0; 2], f64::INFINITY), |b| {
         (b.centre, b.normal, b.tol)
     });
@@ -303,7 +305,7 @@ fn line_sums_avx2([u, v, w]: [&[f64]; 3], band: Option<Band>) -> ([f64; 6], usiz
     let mut a = [_mm256_setzero_pd(); 6];
     let mut far = _mm256_setzero_pd();
     let mut j = 0;
-    while j < n {
+    while j + 4 <= n {
         let (uj, vj) = (load(u, j), load(v, j));
         let valid = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(zero, load(w, j)), one);
         let dist = _mm256_fmadd_pd(

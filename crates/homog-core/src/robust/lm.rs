@@ -284,12 +284,14 @@ fn sums_avx2([x, y, u, v, w]: [&[f64]; 5], p: &[f64; 8], cost_only: bool) -> [f6
     };
     let n = x.len();
     debug_assert!(n.is_multiple_of(PAD));
+    // every column `n` long and the loop bound `j + 4 ≤ n`: the loads' bounds checks fold
+    let (y, u, v, w) = (&y[..n], &u[..n], &v[..n], &w[..n]);
     let pv: [__m256d; 8] = std::array::from_fn(|i| _mm256_set1_pd(p[i]));
     let one = _mm256_set1_pd(1.0);
     let zero = _mm256_setzero_pd();
     let mut a = [_mm256_setzero_pd(); 28];
     let mut j = 0;
-    while j < n {
+    while j + 4 <= n {
         let (xj, yj) = (load(x, j), load(y, j));
         // padding rows: weight 0 → mask 0 (their residuals are finite: w = 1 at the origin)
         let valid = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(zero, load(w, j)), one);

@@ -141,11 +141,13 @@ fn moments_avx2([x, y, u, v, w]: [&[f64]; 5]) -> [[f64; 6]; 4] {
     use std::arch::x86_64::{_mm256_add_pd, _mm256_fmadd_pd, _mm256_mul_pd, _mm256_setzero_pd};
     let n = x.len();
     debug_assert!(n.is_multiple_of(PAD));
+    // every column `n` long and the loop bound `j + 4 ≤ n`: the loads' bounds checks fold
+    let (y, u, v, w) = (&y[..n], &u[..n], &v[..n], &w[..n]);
     let mut out = [[0.0f64; 6]; 4];
     for pass in 0..2 {
         let mut a = [_mm256_setzero_pd(); 12];
         let mut j = 0;
-        while j < n {
+        while j + 4 <= n {
             let (xj, yj, wj) = (load(x, j), load(y, j), load(w, j));
             let (f0, f1) = if pass == 0 {
                 (wj, _mm256_mul_pd(wj, load(u, j)))
