@@ -12,11 +12,12 @@
 //!   the projective map "wraps around") are left at `0` rather than showing a mirrored copy;
 //! * an identity `H` reproduces the input exactly.
 //!
-//! The kernel is [`warp_raw`] (interleaved samples, `u8`, `u16` or `f32`); [`warp_image`] wraps
-//! it for [`image::DynamicImage`]. Per output row it precomputes the homogeneous row start, so a
-//! pixel costs one division and four taps per channel; it allocates nothing per pixel, works in
-//! cache-sized tiles, and runs bands of rows in parallel on rayon's pool (with the `rayon`
-//! feature; one after the other without it, with the same result).
+//! The kernel is [`warp_raw`](crate::warp::warp_raw) (interleaved samples, `u8`, `u16` or
+//! `f32`); [`warp_image`](crate::warp::warp_image) wraps it for [`image::DynamicImage`]. Per
+//! output row it precomputes the homogeneous row start, so a pixel costs one division and four
+//! taps per channel; it allocates nothing per pixel, works in cache-sized tiles, and runs bands
+//! of rows in parallel on rayon's pool (with the `rayon` feature; one after the other without
+//! it, with the same result).
 
 use image::{DynamicImage, ImageBuffer, Pixel};
 use nalgebra::{Matrix3, Vector3};
