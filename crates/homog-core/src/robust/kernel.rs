@@ -320,6 +320,27 @@ pub(crate) fn cost_of<S: Scorer>(r2: &[f64], scorer: S) -> (f64, f64, usize) {
     (c, s, k as usize)
 }
 
+/// Score `h` over `d` to the end (no SPRT, no bail) on `isa`, keeping the squared residuals in
+/// `kept` or discarding them: `(cost, inliers)`. For the kernels' tests.
+#[cfg(test)]
+pub(crate) fn score_fully<S: Scorer>(
+    isa: Isa,
+    h: &[f64; 9],
+    d: &SoaData,
+    scorer: S,
+    kept: Option<&mut [f64]>,
+) -> (f64, usize) {
+    let mut buf = [0.0; BLOCK];
+    let out = match kept {
+        Some(k) => Residuals::Keep(k),
+        None => Residuals::Discard(&mut buf),
+    };
+    match score_out(isa, h, d, scorer, f64::INFINITY, usize::MAX, None, out) {
+        Outcome::Scored { cost, inliers } => (cost, inliers),
+        other => panic!("{other:?}"),
+    }
+}
+
 /// `n` deterministic, well-spread correspondences for the kernels' tests.
 #[cfg(test)]
 pub(crate) fn test_data(n: u32) -> SoaData {
@@ -341,45 +362,14 @@ mod tests {
         let d = test_data(1000);
         let h = [1.0, 0.1, 0.02, -0.05, 0.95, 0.01, 0.01, 0.02, 1.0];
         let s = MsacScorer { threshold_sq: 0.01 };
-        let (buf, kept) = (&mut [0.0; BLOCK], &mut vec![0.0; 1000]);
-        let a = score_impl::<MsacScorer, false>(
-            &h,
-            &d,
-            s,
-            f64::INFINITY,
-            usize::MAX,
-            None,
-            Residuals::Discard(buf),
-        );
-        let b = score_out(
-            Isa::detect(),
-            &h,
-            &d,
-            s,
-            f64::INFINITY,
-            usize::MAX,
-            None,
-            Residuals::Keep(kept),
-        );
+        let (ca, ia) = score_fully(Isa::Baseline, &h, &d, s, None);
+        let kept = &mut vec![0.0; 1000];
+        let (cb, ib) = score_fully(Isa::detect(), &h, &d, s, Some(kept));
         // the kept residuals are the squared residuals of every point
         let mut all = vec![0.0; 1000];
         residuals(Isa::detect(), &h, &d, &mut all);
         assert_eq!(*kept, all);
-        match (a, b) {
-            (
-                Outcome::Scored {
-                    cost: ca,
-                    inliers: ia,
-                },
-                Outcome::Scored {
-                    cost: cb,
-                    inliers: ib,
-                },
-            ) => {
-                assert_eq!(ia, ib);
-                assert!((ca - cb).abs() < 1e-9 * ca.max(1.0));
-            }
-            other => panic!("{other:?}"),
-        }
+        assert_eq!(ia, ib);
+        assert!((ca - cb).abs() < 1e-9 * ca.max(1.0));
     }
 }

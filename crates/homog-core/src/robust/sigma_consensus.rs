@@ -52,7 +52,7 @@ use std::sync::LazyLock;
 use super::isa::Isa;
 use super::kernel::{score_into, Outcome, SoaData};
 use super::local_opt::refit;
-use super::scorer::Scorer;
+use super::scorer::{MsacScorer, Scorer};
 use super::workspace::Scratch;
 
 /// Degrees of freedom ν of the residual's χ distribution (MAGSAC++'s choice for homographies).
@@ -205,11 +205,10 @@ impl Scorer for SigmaConsensusScorer {
     /// piecewise-linear interpolation through points of it.
     #[inline(always)]
     fn cost_bound(&self, r2: f64) -> f64 {
-        if r2 < self.threshold_sq {
-            r2
-        } else {
-            self.threshold_sq
+        MsacScorer {
+            threshold_sq: self.threshold_sq,
         }
+        .cost(r2)
     }
     #[inline(always)]
     fn cost(&self, r2: f64) -> f64 {
@@ -292,7 +291,7 @@ mod tests {
 
     #[test]
     fn the_kernels_bound_is_below_the_cost_and_the_kept_score_is_exact() {
-        use super::super::kernel::{score_out, test_data, Outcome, Residuals, BLOCK};
+        use super::super::kernel::{score_fully, test_data};
         let s = SigmaConsensusScorer::new(0.04);
         for i in 0..=20_000 {
             let r2 = 0.05 * f64::from(i) / 20_000.0;
@@ -302,42 +301,9 @@ mod tests {
         // block by block (discarded residuals)
         let d = test_data(1000);
         let h = [1.0, 0.1, 0.02, -0.05, 0.95, 0.01, 0.01, 0.02, 1.0];
-        let isa = Isa::detect();
-        let (mut buf, mut kept) = ([0.0; BLOCK], vec![0.0; 1000]);
-        let inf = f64::INFINITY;
-        let a = score_out(
-            isa,
-            &h,
-            &d,
-            s,
-            inf,
-            usize::MAX,
-            None,
-            Residuals::Discard(&mut buf),
-        );
-        let b = score_out(
-            isa,
-            &h,
-            &d,
-            s,
-            inf,
-            usize::MAX,
-            None,
-            Residuals::Keep(&mut kept),
-        );
-        let (
-            Outcome::Scored {
-                cost: ca,
-                inliers: ia,
-            },
-            Outcome::Scored {
-                cost: cb,
-                inliers: ib,
-            },
-        ) = (a, b)
-        else {
-            panic!("{a:?} {b:?}");
-        };
+        let (ca, ia) = score_fully(Isa::detect(), &h, &d, s, None);
+        let (cb, ib) = score_fully(Isa::detect(), &h, &d, s, Some(&mut vec![0.0; 1000]));
+        assert!(ia > 0, "no inliers: the exact cost is not exercised");
         assert_eq!(ia, ib);
         assert!((ca - cb).abs() <= 1e-12 * ca, "{ca} {cb}");
     }
