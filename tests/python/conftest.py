@@ -88,13 +88,11 @@ def broadcast_h(
     return h / h[2, 2]
 
 
-@pytest.hookimpl(hookwrapper=True)
-def pytest_runtest_makereport(item, call):
-    """Under ``HOMOG_TEST_NO_SKIP=1`` (set by ``scripts/test.sh``, the README's test command) a
-    skipped test is a failure: there every optional dependency is installed and the CLI is built,
-    so a skip means a test silently did not run (missing data, a stale binary, a broken import)."""
-    outcome = yield
-    report = outcome.get_result()
+def _fail_the_skip(report) -> None:
+    """Under ``HOMOG_TEST_NO_SKIP=1`` (set by ``scripts/test.sh``, the README's test command) turn a
+    skipped report into a failure: there every optional dependency is installed and the CLI is
+    built, so a skip means a test silently did not run (missing data, a stale binary, a broken
+    import)."""
     if report.skipped and not hasattr(report, "wasxfail") and os.environ.get("HOMOG_TEST_NO_SKIP") == "1":
         reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
         report.outcome = "failed"
@@ -102,11 +100,14 @@ def pytest_runtest_makereport(item, call):
 
 
 @pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """A skipped test fails under ``HOMOG_TEST_NO_SKIP=1`` (see ``_fail_the_skip``)."""
+    outcome = yield
+    _fail_the_skip(outcome.get_result())
+
+
+@pytest.hookimpl(hookwrapper=True)
 def pytest_make_collect_report(collector):
     """The same for a whole module skipped at import (``pytest.importorskip``)."""
     outcome = yield
-    report = outcome.get_result()
-    if report.skipped and os.environ.get("HOMOG_TEST_NO_SKIP") == "1":
-        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
-        report.outcome = "failed"
-        report.longrepr = f"skipped under HOMOG_TEST_NO_SKIP=1: {reason}"
+    _fail_the_skip(outcome.get_result())
