@@ -138,9 +138,10 @@ mod tests {
 
     #[test]
     fn bad_models_switch_the_test_on_at_low_inlier_ratios() {
-        // 1 % inliers is below 1.5 × the prior δ: the test starts off, and only the bad
-        // models the kernel scored to the end (no rejection can happen while it is off) can
-        // lower δ and switch it on.
+        // 1 % inliers is below 1.5 × the prior δ: the test starts off, and while it is off
+        // no rejection can happen, so only the models the kernel bailed on (the loop feeds
+        // them here; the golden outputs of tests/rust/robust_golden.rs pin that) can lower δ
+        // and switch it on.
         let mut s = Sprt::new();
         s.set_epsilon(0.01);
         assert!(!s.active());
