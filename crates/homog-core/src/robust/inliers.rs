@@ -112,7 +112,7 @@ impl Inliers {
         if let Isa::Avx2Fma(_) = isa {
             let mask = mask.clear(n);
             // SAFETY: an `Isa::Avx2Fma` holds a token that only `Isa::detect` makes, after
-            // detecting AVX2 and FMA.
+            // detecting AVX2, FMA and POPCNT.
             #[allow(unsafe_code)]
             let k = unsafe {
                 if S::HARD {
@@ -176,10 +176,10 @@ impl Inliers {
     pub fn input_mask(&self, order: Scramble) -> Vec<bool> {
         let n = self.rows_n;
         let mut out = vec![false; n];
-        let mut inputs = order.inputs();
-        for &w in self.mask.words() {
-            for (b, i) in (0..64).zip(inputs.by_ref()) {
-                out[i] = (w >> b) & 1 != 0;
+        let mut walk = order.walk();
+        for (k, &w) in self.mask.words().iter().enumerate() {
+            for b in 0..(n - 64 * k).min(64) {
+                out[walk.step()] = (w >> b) & 1 != 0;
             }
         }
         out
@@ -203,6 +203,7 @@ impl Inliers {
     }
 
     /// The columns `x, y, u, v, w` up to the padding (what the kernels over the inliers read).
+    #[inline]
     pub fn padded_columns(&self) -> [&[f64]; 5] {
         let n = self.padded();
         [
@@ -313,8 +314,8 @@ fn row_mask_avx2(r2: &[f64], t2: f64, words: &mut [u64]) {
 /// [`compact_portable`] with AVX2: the rows with `r2 < t2` into `out` (`x, y, u, v` and, in
 /// `w`, their `r2` — the caller turns it into weights — or, with `HARD`, the weight 1; `mask`,
 /// a [`RowBits`]'s words, all clear, gets the inlier bits: each step's 4-bit movemask ORed
-/// into its word at bit `j % 64`), 4 rows per step by table-driven permutes. The number of
-/// inliers.
+/// into a register at bit `j % 64`, stored once per word), 4 rows per step by table-driven
+/// permutes. The number of inliers.
 ///
 /// Its memory safety does not depend on the caller: the stores go through raw pointers (a
 /// bounds-checked store per lane would cost the compaction its speed), so the lengths they
@@ -322,7 +323,7 @@ fn row_mask_avx2(r2: &[f64], t2: f64, words: &mut [u64]) {
 /// release build relies on them, and cheap: once per call, not per row — and every store is
 /// within them (see the SAFETY comment in the loop).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2,fma,popcnt")]
 #[allow(unsafe_code)]
 fn compact_avx2<const HARD: bool>(
     [x, y, u, v]: [&[f64]; 4],
@@ -350,37 +351,45 @@ fn compact_avx2<const HARD: bool>(
     let ones = _mm256_set1_pd(1.0);
     let mut k = 0usize;
     let (px, py, pu, pv, pr) = (x.as_ptr(), y.as_ptr(), u.as_ptr(), v.as_ptr(), r2.as_ptr());
-    let (qx, qy, qu, qv, qw, qm) = (
+    let (qx, qy, qu, qv, qw) = (
         ox.as_mut_ptr(),
         oy.as_mut_ptr(),
         ou.as_mut_ptr(),
         ov.as_mut_ptr(),
         ow.as_mut_ptr(),
-        mask.as_mut_ptr(),
     );
     let table = PACK64.as_ptr();
     let mut j = 0;
-    while j < n4 {
-        // SAFETY: `j + 4 ≤ n4 ≤ n` for the loads; the stores write 4 lanes at `k ≤ j`, inside
-        // the `n + PAD` entries of every output array, and the mask word `j / 64 <
-        // n.div_ceil(64)` (all asserted above); `m < 16`, the table's rows.
-        unsafe {
-            let r = _mm256_loadu_pd(pr.add(j));
-            let m = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r, t2v)) as usize;
-            let perm = _mm256_loadu_si256(table.add(m).cast());
-            let pack = |a: __m256d| {
-                _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(a), perm))
-            };
-            _mm256_storeu_pd(qx.add(k), pack(_mm256_loadu_pd(px.add(j))));
-            _mm256_storeu_pd(qy.add(k), pack(_mm256_loadu_pd(py.add(j))));
-            _mm256_storeu_pd(qu.add(k), pack(_mm256_loadu_pd(pu.add(j))));
-            _mm256_storeu_pd(qv.add(k), pack(_mm256_loadu_pd(pv.add(j))));
-            // lanes past the packed ones are overwritten by the next step or the padding
-            _mm256_storeu_pd(qw.add(k), if HARD { ones } else { pack(r) });
-            *qm.add(j / 64) |= (m as u64) << (j % 64);
-            k += m.count_ones() as usize;
+    // one mask word per 64 rows, built in a register and stored once
+    for word in mask.iter_mut() {
+        let end = n4.min(j + 64);
+        if j == end {
+            break;
         }
-        j += 4;
+        let mut bits = 0u64;
+        while j < end {
+            // SAFETY: `j + 4 ≤ n4 ≤ n` for the loads; the stores write 4 lanes at `k ≤ j`,
+            // inside the `n + PAD` entries of every output array (asserted above); `m < 16`,
+            // the table's rows.
+            unsafe {
+                let r = _mm256_loadu_pd(pr.add(j));
+                let m = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r, t2v)) as u32;
+                let perm = _mm256_loadu_si256(table.add(m as usize).cast());
+                let pack = |a: __m256d| {
+                    _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(a), perm))
+                };
+                _mm256_storeu_pd(qx.add(k), pack(_mm256_loadu_pd(px.add(j))));
+                _mm256_storeu_pd(qy.add(k), pack(_mm256_loadu_pd(py.add(j))));
+                _mm256_storeu_pd(qu.add(k), pack(_mm256_loadu_pd(pu.add(j))));
+                _mm256_storeu_pd(qv.add(k), pack(_mm256_loadu_pd(pv.add(j))));
+                // lanes past the packed ones are overwritten by the next step or the padding
+                _mm256_storeu_pd(qw.add(k), if HARD { ones } else { pack(r) });
+                bits |= u64::from(m) << (j % 64);
+                k += m.count_ones() as usize;
+            }
+            j += 4;
+        }
+        *word = bits;
     }
     // the last rows
     for i in n4..n {

@@ -7,7 +7,7 @@
 //! reductions over the compacted inliers, which LLVM does not vectorise), each beside its
 //! portable twin in the file of its concept. Both are `unsafe` to call, and sound by
 //! construction: they are reached only through an [`Isa::Avx2Fma`], which carries a
-//! [`Avx2FmaToken`] that only [`Isa::detect`] can make, after detecting both features.
+//! [`Avx2FmaToken`] that only [`Isa::detect`] can make, after detecting the features.
 
 /// Which instantiation of the kernels to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -18,7 +18,8 @@ pub enum Isa {
     Avx2Fma(Avx2FmaToken),
 }
 
-/// Proof that this CPU runs AVX2 and FMA. Its field is private: the only way to get one is
+/// Proof that this CPU runs AVX2 and FMA (and POPCNT, which every AVX2 CPU has: the
+/// compaction counts with it). Its field is private: the only way to get one is
 /// [`Isa::detect`], so holding one makes the `unsafe` AVX2 calls sound.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Avx2FmaToken {
@@ -44,6 +45,7 @@ impl Isa {
             {
                 if std::arch::is_x86_feature_detected!("avx2")
                     && std::arch::is_x86_feature_detected!("fma")
+                    && std::arch::is_x86_feature_detected!("popcnt")
                 {
                     return Isa::Avx2Fma(Avx2FmaToken { _detected: () });
                 }

@@ -122,7 +122,13 @@ fn sums(isa: Isa, inl: &Inliers, p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
         // SAFETY: an `Isa::Avx2Fma` holds a token that only `Isa::detect` makes, after
         // detecting AVX2 and FMA.
         #[allow(unsafe_code)]
-        Isa::Avx2Fma(_) => unsafe { sums_avx2(inl.padded_columns(), p, cost_only) },
+        Isa::Avx2Fma(_) => unsafe {
+            if cost_only {
+                sums_avx2::<true>(inl.padded_columns(), p)
+            } else {
+                sums_avx2::<false>(inl.padded_columns(), p)
+            }
+        },
         _ => {
             let m = inl.len;
             let [x, y, u, v, w] = inl.padded_columns();
@@ -273,10 +279,13 @@ pub(crate) fn lm_forward(
 }
 
 /// [`sums_impl`] with AVX2 + FMA intrinsics, one register per sum (LLVM does not vectorise
-/// this 28-accumulator reduction), over the padded columns (padding has weight 0).
+/// this 28-accumulator reduction), over the padded columns (padding has weight 0). With
+/// `COST_ONLY`, only the cost: a parameter of the type rather than of the call, so that the
+/// cost's loop is compiled on its own (a run-time flag left the branch in the loop, with the
+/// 27 other accumulators saved and restored around it on every step).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn sums_avx2([x, y, u, v, w]: [&[f64]; 5], p: &[f64; 8], cost_only: bool) -> [f64; SUMS] {
+fn sums_avx2<const COST_ONLY: bool>([x, y, u, v, w]: [&[f64]; 5], p: &[f64; 8]) -> [f64; SUMS] {
     use super::isa::avx2::{hsum, load};
     use std::arch::x86_64::{
         __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_cmp_pd, _mm256_div_pd, _mm256_fmadd_pd,
@@ -312,7 +321,7 @@ fn sums_avx2([x, y, u, v, w]: [&[f64]; 5], p: &[f64; 8], cost_only: bool) -> [f6
         let wt = load(w, j);
         let r2 = _mm256_fmadd_pd(ru, ru, _mm256_mul_pd(rv, rv));
         a[27] = _mm256_fmadd_pd(wt, r2, a[27]);
-        if !cost_only {
+        if !COST_ONLY {
             let sw = _mm256_mul_pd(wt, _mm256_mul_pd(iw, iw));
             let (xx, xy, yy) = (
                 _mm256_mul_pd(xj, xj),

@@ -136,45 +136,55 @@ pub(crate) fn moments(isa: Isa, s: &Inliers) -> [[f64; 6]; 4] {
 /// register each (LLVM does not vectorise this reduction in any portable formulation tried).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn moments_avx2([x, y, u, v, w]: [&[f64]; 5]) -> [[f64; 6]; 4] {
+fn moments_avx2(cols: [&[f64]; 5]) -> [[f64; 6]; 4] {
+    let [a, b] = moments_pass_avx2::<false>(cols);
+    let [c, d] = moments_pass_avx2::<true>(cols);
+    [a, b, c, d]
+}
+
+/// One pass of [`moments_avx2`]: the sums for `f = (1, u)`, or with `SECOND` for
+/// `f = (v, u² + v²)`. The twelve accumulators, `w·f`, and one coordinate with one product
+/// at a time fill the 16 registers exactly: each product is used by both of its sums before
+/// the next is formed (forming all of `ppᵀ` first spills).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn moments_pass_avx2<const SECOND: bool>([x, y, u, v, w]: [&[f64]; 5]) -> [[f64; 6]; 2] {
     use super::isa::avx2::{hsum, load};
     use std::arch::x86_64::{_mm256_add_pd, _mm256_fmadd_pd, _mm256_mul_pd, _mm256_setzero_pd};
     let n = x.len();
     debug_assert!(n.is_multiple_of(PAD));
     // every column `n` long and the loop bound `j + 4 ≤ n`: the loads' bounds checks fold
     let (y, u, v, w) = (&y[..n], &u[..n], &v[..n], &w[..n]);
-    let mut out = [[0.0f64; 6]; 4];
-    for pass in 0..2 {
-        let mut a = [_mm256_setzero_pd(); 12];
-        let mut j = 0;
-        while j + 4 <= n {
-            let (xj, yj, wj) = (load(x, j), load(y, j), load(w, j));
-            let (f0, f1) = if pass == 0 {
-                (wj, _mm256_mul_pd(wj, load(u, j)))
-            } else {
-                let (uj, vj) = (load(u, j), load(v, j));
-                let r = _mm256_fmadd_pd(uj, uj, _mm256_mul_pd(vj, vj));
-                (_mm256_mul_pd(wj, vj), _mm256_mul_pd(wj, r))
-            };
-            let pp = [
-                _mm256_mul_pd(xj, xj),
-                _mm256_mul_pd(xj, yj),
-                xj,
-                _mm256_mul_pd(yj, yj),
-                yj,
-            ];
-            for e in 0..5 {
-                a[e] = _mm256_fmadd_pd(pp[e], f0, a[e]);
-                a[6 + e] = _mm256_fmadd_pd(pp[e], f1, a[6 + e]);
-            }
-            a[5] = _mm256_add_pd(a[5], f0);
-            a[11] = _mm256_add_pd(a[11], f1);
-            j += 4;
-        }
-        for e in 0..6 {
-            out[2 * pass][e] = hsum(a[e]);
-            out[2 * pass + 1][e] = hsum(a[6 + e]);
-        }
+    let mut a = [_mm256_setzero_pd(); 12];
+    let mut j = 0;
+    while j + 4 <= n {
+        let wj = load(w, j);
+        let (f0, f1) = if SECOND {
+            let (uj, vj) = (load(u, j), load(v, j));
+            let r = _mm256_fmadd_pd(uj, uj, _mm256_mul_pd(vj, vj));
+            (_mm256_mul_pd(wj, vj), _mm256_mul_pd(wj, r))
+        } else {
+            (wj, _mm256_mul_pd(wj, load(u, j)))
+        };
+        // `acc += q·f` for both f, for one entry `q` of ppᵀ at slot `e`
+        let mut add = |e: usize, q| {
+            a[e] = _mm256_fmadd_pd(q, f0, a[e]);
+            a[6 + e] = _mm256_fmadd_pd(q, f1, a[6 + e]);
+        };
+        let xj = load(x, j);
+        add(0, _mm256_mul_pd(xj, xj));
+        add(2, xj);
+        add(1, _mm256_mul_pd(xj, load(y, j)));
+        let yj = load(y, j);
+        add(3, _mm256_mul_pd(yj, yj));
+        add(4, yj);
+        a[5] = _mm256_add_pd(a[5], f0);
+        a[11] = _mm256_add_pd(a[11], f1);
+        j += 4;
     }
-    out
+    [
+        std::array::from_fn(|e| hsum(a[e])),
+        std::array::from_fn(|e| hsum(a[6 + e])),
+    ]
 }
