@@ -101,11 +101,13 @@ impl Duplicates {
             // + 0.0 maps −0.0 to +0.0 (equal values, different bits)
             [src[i].x, src[i].y, dst[i].x, dst[i].y].map(|v| (v + 0.0).to_bits())
         };
-        let hash = |k: [u64; 4]| {
-            let h = k.iter().fold(0x243F_6A88_85A3_08D3u64, |h, &v| {
-                (h ^ v).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(29)
-            });
-            h.max(1) // 0 marks an empty slot
+        // Two independent multiplies, not a serial fold: a collision of distinct pairs only
+        // sends the call to the exact grouping below, so the hash needs to be cheap more than
+        // strong (the rotations put each coordinate's exponent and mantissa into both halves).
+        let hash = |[a, b, c, d]: [u64; 4]| {
+            let h = (a ^ b.rotate_left(32)).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ (c ^ d.rotate_left(32)).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+            (h ^ (h >> 29)).max(1) // 0 marks an empty slot
         };
         let repeated = HASHES.with(|cell| {
             let mut table = cell.borrow_mut();
