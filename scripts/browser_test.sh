@@ -3,8 +3,9 @@
 # Debian's chromium through apt when /usr/bin/chromium is missing and apt is usable, Playwright
 # for Python and pytest into .venv-browser (Playwright never downloads a browser here: the test
 # points it at the system Chromium) — builds `homog` in the test profile (target/debug/homog,
-# sharing `cargo test`'s artifacts) and runs the test. Where no browser can be installed it
-# skips loudly: a line starting `SKIPPED browser test:` and the reason. Run from anywhere.
+# the binary `cargo test --workspace` links for the CLI's tests) and runs the test. Where no
+# browser can be installed it skips loudly: a line starting `SKIPPED browser test:` and the
+# reason. Run from anywhere.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -34,8 +35,11 @@ PY=${PYTHON:-python3}
 .venv-browser/bin/python -m pip install -q playwright pytest \
     || skip "pip install playwright pytest failed"
 
-echo "== browser test: cargo build -p homog-cli --profile test"
-cargo build -q -p homog-cli --profile test
+# `cargo test --workspace --no-run` links target/debug/homog with the features the workspace's
+# tests unify (a no-op after `cargo test --workspace`); `cargo build -p homog-cli` resolves other
+# features for homog-core and its dependencies and rebuilds them (minutes)
+echo "== browser test: cargo test --workspace --no-run (target/debug/homog)"
+cargo test -q --workspace --no-run
 
 echo "== browser test: pytest tests/browser"
 start=$(date +%s)
