@@ -45,7 +45,7 @@
 //! with the MAGSAC++ quality in the loop and this module's LO and polish the median error at
 //! ratio < 0.85 is 1.16 px, with the MSAC score 1.58 px (OpenCV's MAGSAC++: 1.48 px). In the polish, weights over one threshold
 //! (σ_max = t/k, weights falling off within 0.8 px at t = 3 px) do worse than over two
-//! (`SIGMA_POLISH_BAND` in `estimate.rs`), and the IRLS alone on an MSAC model does not help.
+//! (`SIGMA_POLISH_BAND` in `polish.rs`), and the IRLS alone on an MSAC model does not help.
 
 use std::sync::LazyLock;
 
