@@ -82,6 +82,14 @@ def project(H, p):
     return q[:, :2] / q[:, 2:3]
 
 
+def homogr_error(H, p):
+    """The homogr validation error of H on pair p: the mean over its validation points of
+    ‖π(H v1) − v2‖ (px in image B); inf when there is no H."""
+    if H is None:
+        return np.inf
+    return float(np.linalg.norm(project(H, p["v1"]) - p["v2"], axis=1).mean())
+
+
 def norm_h(H):
     if H is None:
         return None
@@ -259,7 +267,7 @@ def main():
         p["err_fwd_inl"] = p["err_fwd"] < load_homogr.INLIER_PX
 
     def err_homogr(p):
-        return lambda H: float(np.linalg.norm(project(H, p["v1"]) - p["v2"], axis=1).mean())
+        return lambda H: homogr_error(H, p)
 
     for ratio, tt in SIFT_TIME_TARGET.items():
         sift = homogr_sift_pairs(hg, ratio)

@@ -68,7 +68,7 @@ def main():
                     t0 = time.perf_counter()
                     cv2.findHomography(p["x1"], p["x2"], cv2.USAC_MAGSAC, 3.0)
                     b.append(time.perf_counter() - t0)
-            e = np.inf if H is None else float(np.linalg.norm(rd.project(H, p["v1"]) - p["v2"], axis=1).mean())
+            e = rd.homogr_error(H, p)
             es.append(e)
             th.append(np.median(a))
             tc.append(np.median(b) if b else np.nan)

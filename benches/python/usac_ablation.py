@@ -53,7 +53,7 @@ for name, (score, lo) in variants.items():
             except cv2.error:
                 H = None
             ts.append(time.perf_counter() - t0)
-            errs.append(np.inf if H is None else float(np.linalg.norm(rd.project(H, p["v1"]) - p["v2"], axis=1).mean()))
+            errs.append(rd.homogr_error(H, p))
         errs = np.array(errs)
         res.append(((errs < 5).sum(), np.median(errs), np.median(ts) * 1e6, [p["name"] for p, e in zip(pairs, errs) if e < 5]))
     ok = [int(r[0]) for r in res]
