@@ -105,3 +105,28 @@ def test_errors_return_keeps_the_other_results() -> None:
     with pytest.raises(homog.InvalidOptionError, match="`errors`"):
         homog.estimate_homography_batch([], errors="ignore")  # type: ignore[call-overload]
     assert homog.estimate_homography_batch([], errors="return") == []
+
+
+def test_batch_reads_lists_in_place_and_copies_what_an_iterator_may_rewrite() -> None:
+    # enough items that the pool solves chunks while later items are still being converted
+    pairs = [(p.src, p.dst) for p in PAIRS] * 6
+    expected = [homog.estimate_homography(s, d) for s, d in pairs]
+    # a list or tuple of tuples: the arrays are read in place
+    assert homog.estimate_homography_batch(pairs) == expected
+    assert homog.estimate_homography_batch(tuple(pairs)) == expected
+    # an iterator that hands out views of one pair of buffers and rewrites them after each
+    # item: each item must be solved on the points it had when it was handed out
+    n = max(len(s) for s, _ in pairs)
+    bs, bd = np.empty((n, 2)), np.empty((n, 2))
+
+    def reused_buffers():  # type: ignore[no-untyped-def]
+        for s, d in pairs:
+            bs[: len(s)], bd[: len(d)] = s, d
+            yield bs[: len(s)], bd[: len(d)]
+            bs.fill(np.nan)
+            bd.fill(np.nan)
+
+    assert homog.estimate_homography_batch(reused_buffers()) == expected
+    # copies (float32) and in-place reads mixed in one list, items lists or tuples
+    mixed = [[s.astype(np.float32), d] if k % 3 == 0 else (s, d) for k, (s, d) in enumerate(pairs)]
+    assert homog.estimate_homography_batch(mixed) == [homog.estimate_homography(s, d) for s, d in mixed]

@@ -184,14 +184,6 @@ impl<'py> PointsArg<'py> {
             PointsArg::Owned(v) => v,
         }
     }
-
-    /// The points, owned (a copy of a borrowed array).
-    pub fn into_vec(self) -> Vec<Point2> {
-        match self {
-            PointsArg::Borrowed(_) => self.as_slice().to_vec(),
-            PointsArg::Owned(v) => v,
-        }
-    }
 }
 
 /// A `(rows, cols)` matrix, row-major.

@@ -8,7 +8,7 @@
 
 use homog_core::{Point2, RobustMethod, RobustOptions, RobustReport};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::convert;
 use crate::errors::to_py_err;
@@ -46,29 +46,95 @@ fn base_options(
     Ok(opts)
 }
 
-/// One correspondence problem, converted and owned (so the GIL can be released).
+/// One correspondence problem of a batch, ready to be solved on a pool thread (no GIL): each
+/// point set is a view of the caller's array (see [`PointsView`]) or a converted copy.
 struct Problem {
-    src: Vec<Point2>,
-    dst: Vec<Point2>,
+    src: PointsView,
+    dst: PointsView,
     quality: Option<Vec<f64>>,
 }
+
+/// A batch item's points: a converted copy, or a read-only view of a caller's array that
+/// [`convert::PointsArg`] found readable in place. A view does not keep its array alive: the
+/// batch holds a reference to every viewed array (`Keep`) until every item is solved.
+///
+/// Views are taken only when no Python code of the caller can run between taking a view and
+/// the end of the batch's conversion: `pairs` is a list or tuple and the item a tuple or list
+/// (exactly those types, not subclasses). An iterator could hand out one buffer again and
+/// again, rewriting it in place after each item, and every view would then read its last
+/// contents; such items are copied. Reading the caller's arrays in place spares an
+/// allocation and a copy per array, which costs a batch more than a single call: the
+/// copy is made on the converting thread and freed on a pool thread.
+enum PointsView {
+    /// The array's data: `len` points from `ptr`.
+    Borrowed {
+        ptr: *const Point2,
+        len: usize,
+    },
+    Owned(Vec<Point2>),
+}
+
+// SAFETY: a `Borrowed` view is only read, and only while the batch holds a reference to its
+// array (`solve_overlapped` drops its `Keep` after the pool's scope has ended), the contract
+// a single call has while it reads its arguments with the GIL released.
+#[allow(unsafe_code)]
+unsafe impl Send for PointsView {}
+
+impl PointsView {
+    /// View `arg`, recording the array it borrows (if any) in `keep`; a copy unless `view`.
+    fn new(arg: convert::PointsArg<'_>, view: bool, keep: &mut Keep) -> Self {
+        if !view {
+            return PointsView::Owned(arg.as_slice().to_vec());
+        }
+        let s = arg.as_slice();
+        let (ptr, len) = (s.as_ptr(), s.len());
+        match arg {
+            convert::PointsArg::Borrowed(a) => {
+                keep.push(a.into_any().unbind());
+                PointsView::Borrowed { ptr, len }
+            }
+            convert::PointsArg::Owned(v) => PointsView::Owned(v),
+        }
+    }
+
+    #[allow(unsafe_code)]
+    fn as_slice(&self) -> &[Point2] {
+        match self {
+            // SAFETY: `ptr`/`len` came from `PointsArg::as_slice` of an array that `Keep`
+            // keeps alive for as long as the problem exists (see `Send` above); an empty
+            // array gives a dangling but aligned pointer and `len = 0`, which is valid.
+            PointsView::Borrowed { ptr, len } => unsafe { std::slice::from_raw_parts(*ptr, *len) },
+            PointsView::Owned(v) => v,
+        }
+    }
+}
+
+/// The arrays a batch's items view, referenced until every item is solved.
+type Keep = Vec<Py<PyAny>>;
 
 impl Problem {
     fn new(
         src: &Bound<'_, PyAny>,
         dst: &Bound<'_, PyAny>,
         quality: Option<&Bound<'_, PyAny>>,
+        view: bool,
+        keep: &mut Keep,
     ) -> PyResult<Self> {
         let Call { src, dst, quality } = Call::new(src, dst, quality)?;
         Ok(Problem {
-            src: src.into_vec(),
-            dst: dst.into_vec(),
+            src: PointsView::new(src, view, keep),
+            dst: PointsView::new(dst, view, keep),
             quality,
         })
     }
 
     fn solve(&self, base: &RobustOptions<'static>) -> homog_core::Result<RobustReport> {
-        solve(&self.src, &self.dst, self.quality.as_deref(), base)
+        solve(
+            self.src.as_slice(),
+            self.dst.as_slice(),
+            self.quality.as_deref(),
+            base,
+        )
     }
 }
 
@@ -231,8 +297,12 @@ fn in_pair(py: Python<'_>, err: &PyErr, index: usize) -> PyErr {
     }
 }
 
-/// One item of `pairs`: `(src, dst)` or `(src, dst, quality)`.
-fn pair_item(item: &Bound<'_, PyAny>) -> PyResult<Problem> {
+/// One item of `pairs`, `(src, dst)` or `(src, dst, quality)`, as a problem; its arrays are
+/// viewed in place (`PointsView`) when `view` (`pairs` is a list or tuple) and the item is a
+/// tuple or list, else copied.
+fn pair_item(item: &Bound<'_, PyAny>, view: bool, keep: &mut Keep) -> PyResult<Problem> {
+    let view =
+        view && (item.is_exact_instance_of::<PyTuple>() || item.is_exact_instance_of::<PyList>());
     let n = item.len().ok();
     if !matches!(n, Some(2 | 3)) || item.is_instance_of::<pyo3::types::PyString>() {
         return Err(pyo3::exceptions::PyTypeError::new_err(format!(
@@ -245,7 +315,13 @@ fn pair_item(item: &Bound<'_, PyAny>) -> PyResult<Problem> {
     } else {
         None
     };
-    Problem::new(&item.get_item(0)?, &item.get_item(1)?, quality.as_ref())
+    Problem::new(
+        &item.get_item(0)?,
+        &item.get_item(1)?,
+        quality.as_ref(),
+        view,
+        keep,
+    )
 }
 
 /// Solve many problems in parallel (GIL released while solving), with the same options for each.
@@ -253,6 +329,11 @@ fn pair_item(item: &Bound<'_, PyAny>) -> PyResult<Problem> {
 /// Every problem gets the same options, seed included, so result ``i`` is bit-identical to
 /// ``estimate_homography(src_i, dst_i, **options)``; the thread count does not change any
 /// result. Per-match quality goes in the items, as ``(src, dst, quality)``.
+///
+/// When ``pairs`` is a list or tuple of tuples or lists, C-contiguous float64 point arrays
+/// are read in place, as ``estimate_homography`` reads them: another thread must not write
+/// to them during the call. Items of any other iterable are copied as they are taken, so a
+/// generator may reuse its buffers.
 ///
 /// Arguments:
 ///     pairs: a sequence (any iterable) of ``(src, dst)`` or ``(src, dst, quality)``.
@@ -407,6 +488,9 @@ fn solve_overlapped(
     type Solved = Vec<(usize, Vec<Option<homog_core::Result<RobustReport>>>)>;
     // items that failed to convert (with `keep_going`), by index
     let mut unconverted: Vec<(usize, PyErr)> = Vec::new();
+    // the arrays the items view in place: referenced until the pool's scope has ended
+    let mut keep: Keep = Vec::new();
+    let view = pairs.is_exact_instance_of::<PyList>() || pairs.is_exact_instance_of::<PyTuple>();
     let pairs = pairs.clone().unbind();
     let pool = batch_pool()?;
     let max_pending = 2 * pool.current_num_threads();
@@ -443,7 +527,7 @@ fn solve_overlapped(
                 };
                 for (i, item) in pairs.bind(py).try_iter()?.enumerate() {
                     let item = item?; // a failing iterator ends the batch in both modes
-                    match pair_item(&item).map_err(|e| in_pair(py, &e, i)) {
+                    match pair_item(&item, view, &mut keep).map_err(|e| in_pair(py, &e, i)) {
                         Ok(p) => chunk.push(Some(p)),
                         Err(e) if keep_going => {
                             unconverted.push((i, e));
