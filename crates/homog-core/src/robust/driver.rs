@@ -15,6 +15,7 @@ use super::termination::required_draws;
 use super::workspace::Scratch;
 use crate::solvers::minimal::check_sample;
 use crate::solvers::solve_4pt;
+use crate::types::Matrix9;
 
 /// Loop settings resolved from the options.
 #[derive(Debug, Clone, Copy)]
@@ -39,6 +40,10 @@ pub(crate) struct LoopResult {
     pub stop: StopReason,
     /// Whether the scratch's inlier set (`Scratch::inl`) is the best model's.
     pub inliers_current: bool,
+    /// When `inliers_current`: the normal matrix the best model was refitted from, if LO's
+    /// last refit used exactly those inliers (the best is then their DLT fit, and the polish's
+    /// first round would only repeat it).
+    pub normal: Option<Matrix9>,
 }
 
 /// Standard deviations of the inlier ratio the termination bound subtracts (see `bound`):
@@ -93,6 +98,8 @@ struct Best {
     /// Pass rate of minimal samples of its inliers, once computed (lazily, at the first stop
     /// check: most bests are superseded before the loop could stop on them).
     pass: Option<f64>,
+    /// The normal matrix of its inliers when it is their refit (see [`LoopResult::normal`]).
+    normal: Option<Matrix9>,
 }
 
 isa_dispatch! {
@@ -202,6 +209,7 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
                     cost,
                     inliers,
                     pass: None,
+                    normal: None,
                 };
                 // `scratch.r2` holds the candidate's residuals from here on.
                 std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
@@ -231,6 +239,7 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
             }
         }
     };
+    let normal = best.as_ref().and_then(|b| b.normal).filter(|_| inl_is_best);
     LoopResult {
         h: best.map(|b| b.h),
         iterations,
@@ -238,6 +247,7 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
         lo_runs,
         stop,
         inliers_current: inl_is_best,
+        normal,
     }
 }
 
@@ -245,7 +255,8 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
 /// refits on its inliers while each lowers its cost, at most [`LO_MAX_STEPS`]; on return
 /// `scratch.r2` holds the residuals of the (possibly improved) model, and the return value
 /// says whether `scratch.inl` holds its inliers. A refit that keeps the inlier count ends
-/// the run.
+/// the run; when that refit used every inlier and they are exactly the refitted model's
+/// support (a hard scorer), `best.normal` keeps its normal matrix for the polish.
 fn local_optimization<S: Scorer>(
     isa: Isa,
     d: &SoaData,
@@ -282,6 +293,20 @@ fn local_optimization<S: Scorer>(
         best.cost = cost;
         best.inliers = inliers;
         if same_support {
+            // the refit's rows are the new model's support: `scratch.inl` is current and the
+            // new model is their DLT fit
+            if S::HARD
+                && all <= LO_MAX_INLIERS
+                && scratch.inl.is_support_of(
+                    isa,
+                    &scratch.r2,
+                    scorer.threshold_sq(),
+                    &mut scratch.mask,
+                )
+            {
+                best.normal = Some(r.normal);
+                current = true;
+            }
             break;
         }
     }

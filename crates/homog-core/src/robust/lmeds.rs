@@ -137,6 +137,7 @@ pub(crate) fn search<Smp: Sampler>(
         lo_runs: 0,
         stop,
         inliers_current: false,
+        normal: None,
     };
     (result, threshold_sq)
 }

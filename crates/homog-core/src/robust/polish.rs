@@ -1,7 +1,8 @@
 //! The polish: from the loop's model to the final one, in the data's normalised frame, in the
 //! order it runs —
 //! 1. **DLT rounds**: weighted DLT refits on the model's inliers until the inlier set stops
-//!    changing (at most [`POLISH_MAX_ROUNDS`]);
+//!    changing (at most [`POLISH_MAX_ROUNDS`]; none when the loop's model already is the DLT
+//!    fit of its own support, `LoopResult::normal`);
 //! 2. **consensus**: enough inliers beyond what chance alone gives ([`MIN_CONSENSUS`],
 //!    `chance_inliers`), else [`Error::NoConsensus`];
 //! 3. **degeneracy verdict** (`degeneracy.rs`) of the refitted consensus, falling back to the
@@ -125,6 +126,12 @@ pub(crate) fn polish<S: Scorer>(
     // the normal matrix of the final inlier set, when the last refit was fitted on it
     let mut normal = None;
     let mut rounds = POLISH_MAX_ROUNDS;
+    // the loop's model is already the DLT fit of its own support (its LO's last refit used
+    // exactly those inliers): a round would refit the same set into the same model
+    if let (true, Some(m)) = (res.inliers_current, res.normal) {
+        normal = Some(m);
+        rounds = 0;
+    }
     // MAGSAC++'s polish is the σ-consensus++ IRLS from the loop's model, over the wider band
     // of SIGMA_POLISH_BAND thresholds, instead of the DLT rounds
     let sigma_band = setup
