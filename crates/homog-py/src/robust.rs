@@ -58,11 +58,11 @@ struct Problem {
 /// [`convert::PointsArg`] found readable in place. A view does not keep its array alive: the
 /// batch holds a reference to every viewed array (`Keep`) until every item is solved.
 ///
-/// Views are taken only when no Python code of the caller can run between taking a view and
-/// the end of the batch's conversion: `pairs` is a list or tuple and the item a tuple or list
-/// (exactly those types, not subclasses). An iterator could hand out one buffer again and
-/// again, rewriting it in place after each item, and every view would then read its last
-/// contents; such items are copied. Reading the caller's arrays in place spares an
+/// Views are taken only when `pairs` is a list or tuple and the item a tuple or list (exactly
+/// those types, not subclasses), so that taking the items runs none of the caller's code: an
+/// iterator could hand out one buffer again and again, rewriting it in place after each item,
+/// and every view would then read its last contents; such items are copied. A viewed array
+/// is under a single call's contract: nothing may write to it until the batch returns. Reading the caller's arrays in place spares an
 /// allocation and a copy per array, which costs a batch more than a single call: the
 /// copy is made on the converting thread and freed on a pool thread.
 enum PointsView {
@@ -81,19 +81,20 @@ enum PointsView {
 unsafe impl Send for PointsView {}
 
 impl PointsView {
-    /// View `arg`, recording the array it borrows (if any) in `keep`; a copy unless `view`.
+    /// View `arg`, recording the array it borrows in `keep`; a borrowed array is copied
+    /// unless `view` (a converted one is already a copy).
     fn new(arg: convert::PointsArg<'_>, view: bool, keep: &mut Keep) -> Self {
-        if !view {
-            return PointsView::Owned(arg.as_slice().to_vec());
-        }
-        let s = arg.as_slice();
-        let (ptr, len) = (s.as_ptr(), s.len());
         match arg {
-            convert::PointsArg::Borrowed(a) => {
-                keep.push(a.into_any().unbind());
-                PointsView::Borrowed { ptr, len }
-            }
             convert::PointsArg::Owned(v) => PointsView::Owned(v),
+            convert::PointsArg::Borrowed(_) if !view => PointsView::Owned(arg.as_slice().to_vec()),
+            convert::PointsArg::Borrowed(ref a) => {
+                keep.push(a.clone().into_any().unbind());
+                let s = arg.as_slice();
+                PointsView::Borrowed {
+                    ptr: s.as_ptr(),
+                    len: s.len(),
+                }
+            }
         }
     }
 

@@ -40,9 +40,9 @@ pub(crate) struct LoopResult {
     pub stop: StopReason,
     /// Whether the scratch's inlier set (`Scratch::inl`) is the best model's.
     pub inliers_current: bool,
-    /// When `inliers_current`: the normal matrix the best model was refitted from, if LO's
-    /// last refit used exactly those inliers (the best is then their DLT fit, and the polish's
-    /// first round would only repeat it).
+    /// The normal matrix the best model was refitted from, if LO's last refit used exactly
+    /// its inliers (the best is then their DLT fit, and the polish's first round would only
+    /// repeat it); `Some` only with `inliers_current`.
     pub normal: Option<Matrix9>,
 }
 

@@ -128,7 +128,7 @@ pub(crate) fn polish<S: Scorer>(
     let mut rounds = POLISH_MAX_ROUNDS;
     // the loop's model is already the DLT fit of its own support (its LO's last refit used
     // exactly those inliers): a round would refit the same set into the same model
-    if let (true, Some(m)) = (res.inliers_current, res.normal) {
+    if let Some(m) = res.normal {
         normal = Some(m);
         rounds = 0;
     }
