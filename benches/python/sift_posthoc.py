@@ -9,6 +9,7 @@ Usage (repository root; a venv with homog, numpy, scipy, opencv-python-headless;
     .venv-bench/bin/python benches/python/sift_posthoc.py repolish max|fwd [ROUNDS]
     .venv-bench/bin/python benches/python/sift_posthoc.py bias [K] [Z]
     .venv-bench/bin/python benches/python/sift_posthoc.py locality [RATIO]
+    .venv-bench/bin/python benches/python/sift_posthoc.py rank forward|symmetric|unscaled|backward
 
 retighten  a second estimate on the default's inliers at the tighter thresholds T (default 2 1.5),
            the model kept being the one with the lowest MAGSAC++ cost (band 3 px) over all matches.
@@ -20,6 +21,10 @@ locality   how much likelier an all-inlier minimal sample is when its other thre
            the first one's K nearest neighbours (or within W positions of it in Morton order) in the
            source image, relative to a uniform sample; and how often such a sample, re-fitted on
            its 3 px inliers up to 8 times, grows into a model within 5 px of the truth.
+rank       the default's results for seeds 0-5, the one kept being the lowest truncated cost (3 px)
+           over all matches of: the forward error; the symmetric (‖e_f‖² + |det J|·‖e_b‖²)/2, the
+           backward error brought to destination pixels by H's local area scale |det H|/w³; the
+           unscaled (‖e_f‖² + ‖e_b‖²)/2; or the scaled backward error alone.
 Each prints, per set, the default's median error and pairs within 5 px beside the variant's.
 """
 import os
@@ -231,10 +236,36 @@ def locality(args):
               + f"  grown {grown}/{tries}")
 
 
+def truncated_cost(H, x1, x2, kind):
+    q = np.c_[x1, np.ones(len(x1))] @ H.T
+    ef2 = ((q[:, :2] / q[:, 2:] - x2) ** 2).sum(1)
+    eb2 = ((project(np.linalg.inv(H), x2) - x1) ** 2).sum(1)
+    area = np.abs(np.linalg.det(H) / q[:, 2] ** 3)
+    r2 = {"forward": ef2, "symmetric": 0.5 * (ef2 + area * eb2), "unscaled": 0.5 * (ef2 + eb2),
+          "backward": area * eb2}[kind]
+    return float(np.minimum(r2, THR * THR).sum())
+
+
+def rank(args):
+    kind = args[0] if args else "symmetric"
+
+    def variant(p, r):
+        cands = [np.asarray(r.H)]
+        for seed in range(1, 6):
+            try:
+                cands.append(np.asarray(homog.estimate_homography(p["x1"], p["x2"], seed=seed).H))
+            except homog.HomogError:
+                pass
+        return cands[int(np.argmin([truncated_cost(H, p["x1"], p["x2"], kind) for H in cands]))]
+    run_variant(variant)
+
+
 def main():
-    if len(sys.argv) < 2 or sys.argv[1] not in ("retighten", "repolish", "bias", "locality"):
+    commands = {"retighten": retighten, "repolish": repolish, "bias": bias, "locality": locality,
+                "rank": rank}
+    if len(sys.argv) < 2 or sys.argv[1] not in commands:
         sys.exit(__doc__)
-    {"retighten": retighten, "repolish": repolish, "bias": bias, "locality": locality}[sys.argv[1]](sys.argv[2:])
+    commands[sys.argv[1]](sys.argv[2:])
 
 
 if __name__ == "__main__":
