@@ -36,6 +36,7 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
 import numpy as np  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
 from scipy.special import gamma, gammainc, gammaincc  # noqa: E402
+from scipy.stats import chi2  # noqa: E402
 
 import homog  # noqa: E402
 
@@ -46,14 +47,10 @@ sys.path.insert(0, os.path.join(REPO, "..", "shared", "data"))
 import real_data as rd  # noqa: E402
 import load_homogr  # noqa: E402
 
-THR = 3.0
-K_SIGMA = 3.643721193503644          # MAGSAC++'s k for ν = 4 (homog's SIGMA_QUANTILE)
+THR = rd.THR                          # 3 px, as real_data.py
+project = rd.project
+K_SIGMA = float(np.sqrt(chi2.ppf(0.99, 4)))   # MAGSAC++'s k for ν = 4 (homog's SIGMA_QUANTILE)
 KAPPA = K_SIGMA ** 2 / 2
-
-
-def project(H, a):
-    q = np.c_[a, np.ones(len(a))] @ H.T
-    return q[:, :2] / q[:, 2:]
 
 
 def magsac_loss_unscaled(x):
@@ -186,10 +183,10 @@ def locality(args):
         order = np.argsort(spread(q[:, 0]) | (spread(q[:, 1]) << 1), kind="stable")
         pos = np.empty(n, int)
         pos[order] = np.arange(n)
-        out, trials = [], 20000
+        out, trials, neighbours = [], 20000, {}
         for k in (10, 100):
             kk = min(k, n - 1)
-            _, idx = tree.query(x1, k=kk + 1)
+            _, idx = neighbours[k] = tree.query(x1, k=kk + 1)
             first = rng.integers(0, n, trials)
             hits = sum(inl[f] and inl[idx[f, 1:][rng.choice(kk, 3, replace=False)]].all() for f in first)
             out.append(f"kNN{k} {hits / trials / pu:6.1f}x")
@@ -204,7 +201,7 @@ def locality(args):
                 hits += bool(f not in c and inl[f] and inl[c].all())
             out.append(f"Z{w} {hits / trials / pu:6.1f}x")
         grown = tries = 0
-        _, idx = tree.query(x1, k=min(100, n - 1) + 1)
+        idx = neighbours[100][1]
         ii = np.where(inl)[0]
         for _ in range(400):
             if tries == 40 or len(ii) < 8:

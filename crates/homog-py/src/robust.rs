@@ -62,9 +62,10 @@ struct Problem {
 /// those types, not subclasses), so that taking the items runs none of the caller's code: an
 /// iterator could hand out one buffer again and again, rewriting it in place after each item,
 /// and every view would then read its last contents; such items are copied. A viewed array
-/// is under a single call's contract: nothing may write to it until the batch returns. Reading the caller's arrays in place spares an
-/// allocation and a copy per array, which costs a batch more than a single call: the
-/// copy is made on the converting thread and freed on a pool thread.
+/// is under a single call's contract: nothing may write to it until the batch returns.
+/// Reading the caller's arrays in place spares an allocation and a copy per array, which
+/// costs a batch more than a single call: the copy is made on the converting thread and
+/// freed on a pool thread.
 enum PointsView {
     /// The array's data: `len` points from `ptr`.
     Borrowed {
