@@ -41,6 +41,7 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXP
     os.environ[_v] = "1"
 
 import argparse  # noqa: E402
+import importlib  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
@@ -72,6 +73,14 @@ def others_load(a, b, wall_s):
 
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+DATA = os.path.join(REPO, "..", "shared", "data")
+
+
+def shared_loader(name, data=DATA):
+    """The loader module `name` (load_homogr, ...) of the shared data folder `data`."""
+    if data not in sys.path:
+        sys.path.insert(0, data)
+    return importlib.import_module(name)
 THR = 3.0
 OK_PX = 5.0
 HOMOGR_MEDIAN_TARGET = 1.2
@@ -247,16 +256,15 @@ def header(argv, data):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--reps", type=int, default=10)
-    ap.add_argument("--data", default=os.path.join(REPO, "..", "shared", "data"))
+    ap.add_argument("--data", default=DATA)
     ap.add_argument("--only-sift", action="store_true", help="only the homogr_sift section")
     a = ap.parse_args()
     data = os.path.normpath(a.data)
     if not os.path.isdir(data):
         print(f"data folder {data} not found; nothing to do")
         return 0
-    sys.path.insert(0, data)
-    import load_homogr  # noqa: E402
-    import load_hpatches_v_dogman  # noqa: E402
+    load_homogr = shared_loader("load_homogr", data)
+    load_hpatches_v_dogman = shared_loader("load_hpatches_v_dogman", data)
 
     header([os.path.relpath(sys.executable)] + sys.argv, data)
     targets = []

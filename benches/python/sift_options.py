@@ -16,22 +16,16 @@ import os
 import sys
 import time
 
-for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-    os.environ[_v] = "1"
+# real_data first: importing it makes numpy, BLAS and cv2 single-threaded
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import real_data as rd  # noqa: E402
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 import homog  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(os.path.dirname(HERE))
-sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(REPO, "..", "shared", "data"))
-import real_data as rd  # noqa: E402
-import load_homogr  # noqa: E402
-
-cv2.setNumThreads(1)
+load_homogr = rd.shared_loader("load_homogr")
 
 
 def main():

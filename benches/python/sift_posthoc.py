@@ -30,8 +30,9 @@ Each prints, per set, the default's median error and pairs within 5 px beside th
 import os
 import sys
 
-for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-    os.environ[_v] = "1"
+# real_data first: importing it makes numpy, BLAS and cv2 single-threaded
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import real_data as rd  # noqa: E402
 
 import numpy as np  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
@@ -40,12 +41,7 @@ from scipy.stats import chi2  # noqa: E402
 
 import homog  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(os.path.dirname(HERE))
-sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(REPO, "..", "shared", "data"))
-import real_data as rd  # noqa: E402
-import load_homogr  # noqa: E402
+load_homogr = rd.shared_loader("load_homogr")
 
 THR = rd.THR                          # 3 px, as real_data.py
 project = rd.project
