@@ -74,6 +74,9 @@ def others_load(a, b, wall_s):
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DATA = os.path.join(REPO, "..", "shared", "data")
+THR = 3.0
+OK_PX = 5.0
+HOMOGR_MEDIAN_TARGET = 1.2
 
 
 def shared_loader(name, data=DATA):
@@ -81,9 +84,6 @@ def shared_loader(name, data=DATA):
     if data not in sys.path:
         sys.path.insert(0, data)
     return importlib.import_module(name)
-THR = 3.0
-OK_PX = 5.0
-HOMOGR_MEDIAN_TARGET = 1.2
 
 
 def project(H, p):

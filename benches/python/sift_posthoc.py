@@ -246,7 +246,7 @@ def rank(args):
         cands = [np.asarray(r.H)]
         for seed in range(1, 6):
             try:
-                cands.append(np.asarray(homog.estimate_homography(p["x1"], p["x2"], seed=seed).H))
+                cands.append(np.asarray(homog.estimate_homography(p["x1"], p["x2"], threshold=THR, seed=seed).H))
             except homog.HomogError:
                 pass
         return cands[int(np.argmin([truncated_cost(H, p["x1"], p["x2"], kind) for H in cands]))]
