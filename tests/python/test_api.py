@@ -290,6 +290,27 @@ def test_quality_enables_prosac(problem: Problem) -> None:
     assert r.num_inliers >= 0.95 * problem.is_inlier.sum()
 
 
+def test_prosac_stops_once_the_best_ranked_matches_prove_the_model() -> None:
+    # 1000 matches, 30 % inliers; a ratio-test-like quality ranks most inliers first
+    p = make_problem(n=1000, outliers=0.7, sigma=1.0, seed=5)
+    rng = np.random.default_rng(1)
+    quality = rng.uniform(0, 1, 1000) + 0.5 * p.is_inlier
+    a = homog.estimate_homography(p.src, p.dst, quality=quality)
+    b = homog.estimate_homography(p.src, p.dst)
+    assert a.stop_reason == "converged"
+    assert a.sample_draws * 10 < b.sample_draws, (a.sample_draws, b.sample_draws)
+    assert abs(a.num_inliers - b.num_inliers) <= 5
+    err = np.linalg.norm(apply(a.H, p.src[p.is_inlier]) - apply(p.H, p.src[p.is_inlier]), axis=1)
+    assert err.mean() < 1.0
+    # a ranking that puts every outlier first proves nothing early: the answer is still right
+    # (at half outliers; at 70 % such a ranking keeps PROSAC among outliers past the budget)
+    q = make_problem(n=1000, outliers=0.5, sigma=1.0, seed=5)
+    c = homog.estimate_homography(q.src, q.dst, quality=(~q.is_inlier).astype(float))
+    assert c.stop_reason == "converged"
+    assert c.num_inliers >= 0.95 * q.is_inlier.sum()
+    assert c.sample_draws > homog.estimate_homography(q.src, q.dst).sample_draws
+
+
 def test_same_seed_same_result_and_other_seeds_differ(problem: Problem) -> None:
     kw = dict(method="ransac", threshold=2.0, refine=False)
     a = homog.estimate_homography(problem.src, problem.dst, seed=123, **kw)  # type: ignore[arg-type]

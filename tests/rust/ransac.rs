@@ -212,6 +212,71 @@ fn prosac_solves_five_percent_inliers() {
     }
 }
 
+/// A ratio-test-like quality: inliers score higher on average, with overlap.
+fn informative_quality(p: &Problem, seed: u64) -> Vec<f64> {
+    let mut rng = homog_core::robust::Rng::new(seed);
+    p.is_inlier
+        .iter()
+        .map(|&inl| rng.below(1000) as f64 / 1000.0 + if inl { 0.5 } else { 0.0 })
+        .collect()
+}
+
+#[test]
+fn prosac_stops_on_its_best_ranked_matches() {
+    // PROSAC's own stop: when the best-ranked matches are mostly inliers, a prefix of them
+    // proves the model long before the global bound (for 30 % inliers) allows, and the answer
+    // is as good as the uniform search's.
+    for seed in 0..5u64 {
+        let p = Problem::generate(1000, 0.7, 1.0, 40 + seed);
+        let quality = informative_quality(&p, seed);
+        let prosac = RobustOptions {
+            quality: Some(&quality),
+            seed,
+            ..Default::default()
+        };
+        let uniform = RobustOptions {
+            seed,
+            ..Default::default()
+        };
+        let a = estimate_homography(&p.src, &p.dst, &prosac).unwrap();
+        let b = estimate_homography(&p.src, &p.dst, &uniform).unwrap();
+        assert_eq!(a.stop_reason, StopReason::Converged, "seed {seed}");
+        assert!(
+            a.sample_draws * 10 < b.sample_draws,
+            "seed {seed}: PROSAC {} draws, uniform {}",
+            a.sample_draws,
+            b.sample_draws
+        );
+        let (ea, eb) = (p.error_to_truth(&a.h), p.error_to_truth(&b.h));
+        assert!(ea < 1.0 && ea < 1.2 * eb + 0.05, "seed {seed}: e_gt {ea} vs {eb}");
+        assert!(a.num_inliers + 5 >= b.num_inliers, "seed {seed}");
+    }
+}
+
+#[test]
+fn prosac_does_not_stop_on_a_misleading_ranking() {
+    // The best-ranked matches are all outliers, or the ranking says nothing: no prefix passes
+    // the non-randomness test early, so the search goes on to the true model.
+    let p = Problem::generate(600, 0.5, 1.0, 47);
+    let mut rng = homog_core::robust::Rng::new(3);
+    let misleading: Vec<f64> = p
+        .is_inlier
+        .iter()
+        .map(|&inl| if inl { 0.0 } else { 1.0 })
+        .collect();
+    let random: Vec<f64> = (0..p.src.len()).map(|_| rng.below(1000) as f64).collect();
+    for quality in [misleading, random] {
+        let opts = RobustOptions {
+            quality: Some(&quality),
+            ..Default::default()
+        };
+        let r = estimate_homography(&p.src, &p.dst, &opts).unwrap();
+        assert!(p.error_to_truth(&r.h) < 1.0, "e_gt {}", p.error_to_truth(&r.h));
+        let true_inliers = p.is_inlier.iter().filter(|&&b| b).count();
+        assert!(r.num_inliers + 10 >= true_inliers, "{} of {true_inliers}", r.num_inliers);
+    }
+}
+
 #[test]
 fn grouped_input_order_does_not_fool_the_verification() {
     // Matches often arrive grouped; here every outlier comes first. SPRT reads points front to

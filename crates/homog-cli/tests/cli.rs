@@ -4,6 +4,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
+use std::fmt::Write as _;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
@@ -164,6 +165,42 @@ fn solve_csv_with_named_columns_and_quality_as_text() {
     assert!(rows.iter().all(|r| r.len() == 3));
     let h: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| rows[r][c]));
     assert!(map_distance(&h, &TRUTH) < 1.0);
+}
+
+#[test]
+fn solve_with_a_quality_column_stops_on_the_best_ranked_matches() {
+    // Real SIFT matches (homogr boat, ratio test < 0.95, 16 % inliers) with quality = 1 − ratio:
+    // PROSAC's own stop ends the search after far fewer samples than the uniform search
+    // needs, on the same model.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/data/homogr_sift/boat_matches.csv"
+    );
+    let mut csv = String::from("x1,y1,x2,y2,q\n");
+    for line in std::fs::read_to_string(path).unwrap().lines().skip(1) {
+        let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        writeln!(csv, "{},{},{},{},{}", f[0], f[1], f[2], f[3], 1.0 - f[4]).unwrap();
+    }
+    let cols = ["solve", "--columns", "x1,y1,x2,y2", "--format", "json"];
+    let with_q = [&cols[..], &["--quality-column", "q"]].concat();
+    let (a, b) = (
+        homog_stdin(&with_q, csv.as_bytes()),
+        homog_stdin(&cols, csv.as_bytes()),
+    );
+    assert_eq!(a.status.code(), Some(0), "{}", stderr(&a));
+    assert_eq!(b.status.code(), Some(0), "{}", stderr(&b));
+    let (a, b) = (json(&a), json(&b));
+    assert_eq!(a["stop_reason"], "converged");
+    let draws = |v: &Value| v["sample_draws"].as_u64().unwrap();
+    assert!(draws(&a) * 10 < draws(&b), "{} vs {}", draws(&a), draws(&b));
+    assert!(map_distance(&matrix(&a["H"]), &matrix(&b["H"])) < 2.0);
+    let inliers = |v: &Value| v["num_inliers"].as_i64().unwrap();
+    assert!(
+        (inliers(&a) - inliers(&b)).abs() <= 10,
+        "{} vs {}",
+        inliers(&a),
+        inliers(&b)
+    );
 }
 
 #[test]

@@ -10,9 +10,10 @@ use crate::error::{Error, Result};
 use crate::homography::Homography;
 use crate::normalize::Similarity;
 use crate::robust::{
-    hypothesise_and_verify, lmeds_search, load, polish, Isa, LoopConfig, MsacScorer, PolishSetup,
-    Polished, ProsacSampler, RansacScorer, RobustMethod, RobustOptions, RobustReport, Sampler,
-    Scorer, Scramble, Scratch, SigmaConsensusScorer, SoaData, UniformSampler, Workspace, KEEP_ROWS,
+    hypothesise_and_verify, lmeds_search, load, polish, rank_by_quality, Isa, LoopConfig,
+    MsacScorer, PolishSetup, Polished, ProsacSampler, RansacScorer, RobustMethod, RobustOptions,
+    RobustReport, Sampler, Scorer, Scramble, Scratch, SigmaConsensusScorer, SoaData,
+    UniformSampler, Workspace, KEEP_ROWS,
 };
 use crate::types::{check_finite_points, check_lengths, check_per_point, Point2};
 use crate::well_posed::COLLINEAR_FLATNESS;
@@ -230,6 +231,11 @@ impl<S: Sampler> Sampler for Ranked<'_, S> {
             *i = self.rows[*i];
         }
     }
+
+    /// The row of each rank (the ranks are what the inner sampler draws).
+    fn ranked(&self) -> Option<&[usize]> {
+        Some(self.rows)
+    }
 }
 
 thread_local! {
@@ -249,6 +255,7 @@ fn solve(
         d,
         row_of,
         ranked,
+        keys,
         scratch,
     } = ws;
     // The rows are the input in a fixed scrambled order (see `Scramble`).
@@ -264,9 +271,7 @@ fn solve(
             row_of[i] = k;
         }
         // input indices by quality, then their rows
-        ranked.clear();
-        ranked.extend(0..n);
-        ranked.sort_by(|&i, &j| q[j].total_cmp(&q[i]).then(i.cmp(&j)));
+        rank_by_quality(q, ranked, keys);
         for r in ranked.iter_mut() {
             *r = row_of[*r];
         }

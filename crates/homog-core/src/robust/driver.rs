@@ -11,7 +11,7 @@ use super::report::StopReason;
 use super::sampler::{draw4, Rng, Sampler};
 use super::scorer::Scorer;
 use super::sprt::Sprt;
-use super::termination::required_draws;
+use super::termination::{consensus_bound, prosac_bound, prosac_prefix_bound, Prefix};
 use super::workspace::Scratch;
 use crate::solvers::minimal::check_sample;
 use crate::solvers::solve_4pt;
@@ -45,15 +45,6 @@ pub(crate) struct LoopResult {
     /// repeat it); `Some` only with `inliers_current`.
     pub normal: Option<Matrix9>,
 }
-
-/// Standard deviations of the inlier ratio the termination bound subtracts (see `bound`):
-/// [`W_SD_SMALL`] while the consensus has fewer than [`SMALL_CONSENSUS`] inliers (its ratio is
-/// least certain there, and such problems are small, so the extra draws cost little), else this.
-const W_SD: f64 = 1.0;
-/// See [`W_SD`].
-const W_SD_SMALL: f64 = 2.0;
-/// See [`W_SD`].
-const SMALL_CONSENSUS: usize = 50;
 
 /// Inliers an LO refit uses at most (a multiple of the inlier arrays' padding, so the prefix
 /// needs no padding of its own).
@@ -100,6 +91,31 @@ struct Best {
     pass: Option<f64>,
     /// The normal matrix of its inliers when it is their refit (see [`LoopResult::normal`]).
     normal: Option<Matrix9>,
+    /// With a progressive sampler, the prefix of the ranked data PROSAC's stop rests on.
+    prefix: Option<Prefix>,
+}
+
+/// The draws the confidence needs for the best model with `inliers` of `n` (`r2` its squared
+/// residuals by row, `t2` the threshold): the global bound, or PROSAC's own when the sampler
+/// ranks the data and some prefix of the best-ranked ones proves the model sooner.
+fn draws_needed<Smp: Sampler>(
+    sampler: &Smp,
+    r2: &[f64],
+    t2: f64,
+    inliers: usize,
+    sprt: &Sprt,
+    confidence: f64,
+) -> (usize, Option<Prefix>) {
+    let n = r2.len();
+    let global = consensus_bound(inliers, n, confidence, sprt.acceptance());
+    let Some(ranked) = sampler.ranked() else {
+        return (global, None);
+    };
+    let flags = ranked.iter().map(|&row| r2[row] < t2);
+    match prosac_bound(flags, n, sprt.delta, confidence, sprt.acceptance()) {
+        Some((k, prefix)) if k < global => (k, Some(prefix)),
+        _ => (global, None),
+    }
 }
 
 isa_dispatch! {
@@ -150,7 +166,12 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
             }
             let pass = inlier_pass_rate(&scratch.inl, &mut check_rng);
             b.pass = Some(pass);
-            needed_draws = bound(b.inliers, n, cfg.confidence, sprt.acceptance() * pass);
+            let acceptance = sprt.acceptance() * pass;
+            let prosac = b
+                .prefix
+                .and_then(|p| prosac_prefix_bound(p, n, cfg.confidence, acceptance));
+            needed_draws = consensus_bound(b.inliers, n, cfg.confidence, acceptance)
+                .min(prosac.unwrap_or(usize::MAX));
             continue;
         }
         if iterations >= cfg.max_iterations {
@@ -210,6 +231,7 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
                     inliers,
                     pass: None,
                     normal: None,
+                    prefix: None,
                 };
                 // `scratch.r2` holds the candidate's residuals from here on.
                 std::mem::swap(&mut scratch.r2, &mut scratch.r2_alt);
@@ -234,7 +256,15 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
                 }
                 let w = cand.inliers as f64 / n as f64;
                 sprt.set_epsilon(w);
-                needed_draws = bound(cand.inliers, n, cfg.confidence, sprt.acceptance());
+                let t2 = scorer.threshold_sq();
+                (needed_draws, cand.prefix) = draws_needed(
+                    sampler,
+                    &scratch.r2[..n],
+                    t2,
+                    cand.inliers,
+                    &sprt,
+                    cfg.confidence,
+                );
                 best = Some(cand);
             }
         }
@@ -311,19 +341,4 @@ fn local_optimization<S: Scorer>(
         }
     }
     current
-}
-
-/// Draws needed for the confidence with `inliers` of `n`. The bound assumes the best model's
-/// inliers are the true ones; with few of them the ratio is uncertain (ambiguous real pairs
-/// such as homogr ExtremeZoom), so use a lower bound, w − k·sd(w) (k from [`W_SD`]), floored
-/// at w/2.
-fn bound(inliers: usize, n: usize, confidence: f64, acceptance: f64) -> usize {
-    let w = inliers as f64 / n as f64;
-    let k = if inliers < SMALL_CONSENSUS {
-        W_SD_SMALL
-    } else {
-        W_SD
-    };
-    let w_low = (w - k * (w * (1.0 - w) / n as f64).sqrt()).max(0.5 * w);
-    required_draws(w_low, confidence, acceptance)
 }

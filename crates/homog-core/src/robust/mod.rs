@@ -6,13 +6,13 @@
 //! | piece | file | what it holds |
 //! |---|---|---|
 //! | data | `prepare.rs` | the scrambled row order (a Weyl walk), the Hartley-normalised SoA rows: a moments pass, then one normalising pass (SSE2 and AVX2 beside the portable code) |
-//! | sampler | `sampler.rs` | `UniformSampler` (seeded), `ProsacSampler` (quality-sorted), the seeded [`Rng`] |
+//! | sampler | `sampler.rs`, `ranking.rs` | `UniformSampler` (seeded), `ProsacSampler` (quality-sorted; the data ranked by a radix sort), the seeded [`Rng`] |
 //! | minimal solver + sample checks | `solvers/minimal.rs` | closed form, collinearity + orientation |
 //! | scorer | `scorer.rs`, `lmeds.rs` | `RansacScorer`, `MsacScorer` (default), `TukeyScorer`; [`LmedsScorer`] (median, its own search loop) |
 //! | verification | `sprt.rs`, `kernel.rs` | SPRT; the scoring kernel with the exact early bail |
 //! | the loop | `driver.rs` | `hypothesise_and_verify`: sample, solve, score, verify, LO, terminate |
 //! | local optimisation | `local_opt.rs` | the weighted DLT refit (normal matrix from moment sums, inverse iteration) of LO and the polish |
-//! | termination | `termination.rs` | [`required_draws`]: adaptive by confidence, capped by `max_iterations` |
+//! | termination | `termination.rs` | [`required_draws`]: adaptive by confidence, capped by `max_iterations`; with PROSAC also its own stop on a prefix of the ranked data ([`prosac_non_random`]) |
 //! | inlier sets | `inliers.rs` | compaction of a model's inliers, row masks |
 //! | linear algebra | `linalg.rs` | the block (Schur complement) solver of a DLT normal matrix, inverse iteration |
 //! | σ-consensus++ (MAGSAC++) | `sigma_consensus.rs` | the MAGSAC++ weights, the loss the `magsac` method scores with (`SigmaConsensusScorer`), its IRLS polish |
@@ -46,6 +46,7 @@ mod local_opt;
 mod options;
 mod polish;
 mod prepare;
+mod ranking;
 mod report;
 mod sampler;
 mod scorer;
@@ -67,6 +68,7 @@ pub use options::{
 pub use polish::MIN_CONSENSUS;
 pub(crate) use polish::{polish, PolishSetup, Polished};
 pub(crate) use prepare::{load, Scramble};
+pub(crate) use ranking::rank_by_quality;
 pub use report::{Degeneracy, RobustReport, StopReason};
 pub(crate) use sampler::{ProsacSampler, Sampler, UniformSampler};
 pub use sampler::{Rng, PROSAC_T_N};
@@ -76,5 +78,7 @@ pub use sigma_consensus::{
     loss as sigma_loss, weight as sigma_weight, DOF as SIGMA_DOF, IRLS_ROUNDS as SIGMA_IRLS_ROUNDS,
     SIGMA_QUANTILE,
 };
-pub use termination::required_draws;
+pub use termination::{
+    prosac_non_random, required_draws, PROSAC_MIN_PREFIX, PROSAC_NON_RANDOM_PSI,
+};
 pub(crate) use workspace::{Scratch, Workspace, KEEP_ROWS};

@@ -73,6 +73,13 @@ impl Rng {
 pub(crate) trait Sampler {
     /// Fill `out` with 4 distinct indices into the data.
     fn sample(&mut self, out: &mut [usize; 4]);
+
+    /// For a progressive sampler (PROSAC), the index of each datum by rank, best first: the
+    /// loop's termination then also tries PROSAC's own stop, which judges the best model on
+    /// the best-ranked data alone. `None` for samplers that draw uniformly from the start.
+    fn ranked(&self) -> Option<&[usize]> {
+        None
+    }
 }
 
 /// Four distinct indices uniformly from `0..n`.
@@ -134,59 +141,123 @@ impl Sampler for UniformSampler {
     }
 }
 
-/// PROSAC over data sorted by quality (index 0 = best).
+/// Draws after which PROSAC samples uniformly from all N (its `T_N`).
+pub const PROSAC_T_N: f64 = 200_000.0;
+
+/// PROSAC's growth schedule: how many draws each prefix of the quality-sorted data gets.
+/// While the prefix holds the `n < N` best data, every sample is the `n`-th datum with three
+/// of the `n − 1` before it; the prefix grows when the draw count reaches `T'_n`, which follows
+/// `T_{n+1} = T_n (n + 1) / (n + 1 − m)` from `T_m = T_N · Π_{i<m} (m − i) / (N − i)`. Once
+/// it holds all N data, samples are uniform. The sampler follows it draw by draw; PROSAC's
+/// stop replays it to know how many draws stayed within a prefix.
 #[derive(Debug, Clone)]
-pub(crate) struct ProsacSampler {
-    rng: Rng,
+pub(crate) struct ProsacSchedule {
     n_total: usize,
     /// Current prefix size.
     n: usize,
-    t: usize,
     t_n: f64,
     t_n_prime: usize,
 }
 
-/// Draws after which PROSAC samples uniformly from all N (its `T_N`).
-pub const PROSAC_T_N: f64 = 200_000.0;
+impl ProsacSchedule {
+    /// The schedule over `n ≥ 4` data, before the first draw (prefix of 4).
+    pub(crate) fn new(n: usize) -> Self {
+        ProsacSchedule {
+            n_total: n,
+            n: 4,
+            t_n: Self::t(4, n),
+            t_n_prime: 1,
+        }
+    }
+
+    /// `T_n` for the `n_total` data: `T_N · Π_{i<m} (n − i) / (N − i)`.
+    fn t(n: usize, n_total: usize) -> f64 {
+        let mut t = PROSAC_T_N;
+        for i in 0..4 {
+            t *= (n - i) as f64 / (n_total - i) as f64;
+        }
+        t
+    }
+
+    /// The prefix size.
+    pub(crate) fn prefix(&self) -> usize {
+        self.n
+    }
+
+    /// Draws made with a prefix of at most the current size, counted once the prefix has
+    /// outgrown it (`usize::MAX` when the prefix is all the data: it never does).
+    #[cfg(test)]
+    pub(crate) fn draws_through_prefix(&self) -> usize {
+        if self.n >= self.n_total {
+            usize::MAX
+        } else {
+            self.t_n_prime - 1
+        }
+    }
+
+    /// Whether draw number `t` (from 1) grows the prefix.
+    #[inline(always)]
+    fn grows_at(&self, t: usize) -> bool {
+        t >= self.t_n_prime && self.n < self.n_total
+    }
+
+    /// Grow the prefix by one datum (`prefix() < N`).
+    #[inline(always)]
+    pub(crate) fn grow(&mut self) {
+        let m = 4usize;
+        let next = self.t_n * (self.n + 1) as f64 / (self.n + 1 - m) as f64;
+        self.t_n_prime += (next - self.t_n).ceil().max(1.0) as usize;
+        self.t_n = next;
+        self.n += 1;
+    }
+}
+
+/// A lower bound of the draws PROSAC makes within the `n` best of `n_total` data (`4 ≤ n ≤
+/// N`) — the draws made before its prefix outgrows `n` — in closed form: the prefix grows by one
+/// datum per draw at the least and by `⌈T_{k+1} − T_k⌉` draws per datum otherwise, so at least
+/// `max(n − 4, T_n − T_4)` draws stay within it (`usize::MAX` for all the data).
+pub(crate) fn prosac_draws_within(n: usize, n_total: usize) -> usize {
+    if n >= n_total {
+        return usize::MAX;
+    }
+    let t = ProsacSchedule::t(n, n_total) - ProsacSchedule::t(4, n_total);
+    (n - 4).max(t.floor() as usize)
+}
+
+/// PROSAC over data sorted by quality (index 0 = best).
+#[derive(Debug, Clone)]
+pub(crate) struct ProsacSampler {
+    rng: Rng,
+    schedule: ProsacSchedule,
+    /// Draws so far.
+    t: usize,
+}
 
 impl ProsacSampler {
     /// A PROSAC sampler over `n ≥ 4` data sorted best first.
     pub(crate) fn new(n: usize, seed: u64) -> Self {
         assert!(n >= 4, "a minimal sample needs 4 data");
-        let m = 4usize;
-        // T_m = T_N · Π_{i<m} (m − i) / (N − i)
-        let mut t_n = PROSAC_T_N;
-        for i in 0..m {
-            t_n *= (m - i) as f64 / (n - i) as f64;
-        }
         ProsacSampler {
             rng: Rng::new(seed),
-            n_total: n,
-            n: m,
+            schedule: ProsacSchedule::new(n),
             t: 0,
-            t_n,
-            t_n_prime: 1,
         }
     }
 }
 
 impl Sampler for ProsacSampler {
     fn sample(&mut self, out: &mut [usize; 4]) {
-        let m = 4usize;
         self.t += 1;
-        if self.t >= self.t_n_prime && self.n < self.n_total {
-            // grow the prefix: T_{n+1} = T_n (n + 1) / (n + 1 − m)
-            let next = self.t_n * (self.n + 1) as f64 / (self.n + 1 - m) as f64;
-            self.t_n_prime += (next - self.t_n).ceil().max(1.0) as usize;
-            self.t_n = next;
-            self.n += 1;
+        if self.schedule.grows_at(self.t) {
+            self.schedule.grow();
         }
-        if self.t_n_prime < self.t || self.n >= self.n_total {
-            draw_distinct(&mut self.rng, self.n, out, 4);
+        let n = self.schedule.prefix();
+        if n >= self.schedule.n_total {
+            draw_distinct(&mut self.rng, n, out, 4);
         } else {
             // m − 1 from the first n − 1, plus the n-th
-            draw_distinct(&mut self.rng, self.n - 1, out, 3);
-            out[3] = self.n - 1;
+            draw_distinct(&mut self.rng, n - 1, out, 3);
+            out[3] = n - 1;
         }
     }
 }
@@ -218,6 +289,45 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|s| *s));
+    }
+
+    #[test]
+    fn the_schedule_counts_the_draws_within_each_prefix() {
+        // replay the sampler: a draw at prefix n < N holds index n − 1 and none above it
+        let n_total = 300;
+        let mut s = ProsacSampler::new(n_total, 2);
+        let mut within = vec![0usize; n_total + 1];
+        let mut idx = [0; 4];
+        for _ in 0..50_000 {
+            s.sample(&mut idx);
+            let top = idx.iter().max().unwrap() + 1;
+            if s.schedule.prefix() < n_total {
+                assert_eq!(top, s.schedule.prefix());
+                within[top] += 1;
+            }
+        }
+        let mut schedule = ProsacSchedule::new(n_total);
+        let mut cumulative = 0;
+        for n in 4..n_total {
+            while schedule.prefix() < n {
+                schedule.grow();
+            }
+            cumulative += within[n];
+            let exact = schedule.draws_through_prefix();
+            if exact <= 50_000 {
+                assert_eq!(exact, cumulative, "prefix {n}");
+            }
+            // the closed form is a lower bound, and a close one
+            let low = prosac_draws_within(n, n_total);
+            assert!(
+                low <= exact && exact <= low + n,
+                "prefix {n}: {low} vs {exact}"
+            );
+        }
+        while schedule.prefix() < n_total {
+            schedule.grow();
+        }
+        assert_eq!(schedule.draws_through_prefix(), usize::MAX);
     }
 
     #[test]

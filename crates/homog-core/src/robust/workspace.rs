@@ -2,7 +2,7 @@
 //! next call on the same thread (`estimate.rs` keeps one per thread: fresh N-sized
 //! allocations on every call cost page faults once glibc has returned the heap top to the OS).
 //!
-//! Reuse must not pin memory: the buffers take about 180 bytes a row, so one call on 10⁶
+//! Reuse must not pin memory: the buffers take about 180 bytes a row (200 with PROSAC), so one call on 10⁶
 //! points would keep 180 MB alive on its thread for good. A workspace that has grown beyond
 //! [`KEEP_ROWS`] rows is released after its call ([`Workspace::trim`]); calls up to that size —
 //! every image-matching workload — keep their buffers.
@@ -25,6 +25,8 @@ pub(crate) struct Workspace {
     pub row_of: Vec<usize>,
     /// PROSAC: the row of the match of each rank.
     pub ranked: Vec<usize>,
+    /// PROSAC: the ranking's sort keys.
+    pub keys: Vec<u64>,
     /// The loop's, the LO's and the polish's buffers.
     pub scratch: Scratch,
 }
@@ -44,10 +46,12 @@ impl Workspace {
             d,
             row_of,
             ranked,
+            keys,
             scratch: s,
         } = self;
         [&d.x, &d.y, &d.u, &d.v].map(f64s).iter().sum::<usize>()
             + (row_of.capacity() + ranked.capacity()) * 8
+            + keys.capacity() * 8
             + s.rows.capacity() * 32
             + f64s(&s.r2)
             + f64s(&s.r2_alt)
