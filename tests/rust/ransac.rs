@@ -248,7 +248,10 @@ fn prosac_stops_on_its_best_ranked_matches() {
             b.sample_draws
         );
         let (ea, eb) = (p.error_to_truth(&a.h), p.error_to_truth(&b.h));
-        assert!(ea < 1.0 && ea < 1.2 * eb + 0.05, "seed {seed}: e_gt {ea} vs {eb}");
+        assert!(
+            ea < 1.0 && ea < 1.2 * eb + 0.05,
+            "seed {seed}: e_gt {ea} vs {eb}"
+        );
         assert!(a.num_inliers + 5 >= b.num_inliers, "seed {seed}");
     }
 }
@@ -271,9 +274,17 @@ fn prosac_does_not_stop_on_a_misleading_ranking() {
             ..Default::default()
         };
         let r = estimate_homography(&p.src, &p.dst, &opts).unwrap();
-        assert!(p.error_to_truth(&r.h) < 1.0, "e_gt {}", p.error_to_truth(&r.h));
+        assert!(
+            p.error_to_truth(&r.h) < 1.0,
+            "e_gt {}",
+            p.error_to_truth(&r.h)
+        );
         let true_inliers = p.is_inlier.iter().filter(|&&b| b).count();
-        assert!(r.num_inliers + 10 >= true_inliers, "{} of {true_inliers}", r.num_inliers);
+        assert!(
+            r.num_inliers + 10 >= true_inliers,
+            "{} of {true_inliers}",
+            r.num_inliers
+        );
     }
 }
 
