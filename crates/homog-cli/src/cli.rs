@@ -252,8 +252,8 @@ pub struct SolveArgs {
     #[command(flatten)]
     pub method: MethodArgs,
     /// Input column (header name or 0-based index) holding a per-match quality, higher is
-    /// better (RobustOptions.quality: PROSAC samples the best matches first and may stop once
-    /// a prefix of them proves the model).
+    /// better (RobustOptions.quality: PROSAC samples the best matches first and, except with
+    /// magsac, may stop once a prefix of them proves the model).
     #[arg(long, value_name = "NAME|INDEX")]
     pub quality_column: Option<String>,
     /// The 4 input columns x_src,y_src,x_dst,y_dst, by header name or 0-based index

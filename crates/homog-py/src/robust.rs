@@ -208,8 +208,8 @@ fn solve(
 ///         100 × max_iterations. Default 0.
 ///     seed: seed of the sampler. Default 0.
 ///     quality: optional (N,) per-match quality, higher is better (e.g. ``-ratio``); when
-///         given, PROSAC draws from the best matches first and may stop as soon as a prefix
-///         of the best-ranked matches proves the model (PROSAC's own termination).
+///         given, PROSAC draws from the best matches first and (except with ``"magsac"``)
+///         may stop as soon as a prefix of the best-ranked matches proves the model.
 ///     refine: finish with Levenberg–Marquardt on the forward error (points within
 ///         2 × threshold, Tukey-weighted; the inliers are then recomputed). Default True.
 ///

@@ -96,21 +96,23 @@ struct Best {
 }
 
 /// The draws the confidence needs for the best model with `inliers` of `n` (`r2` its squared
-/// residuals by row, `t2` the threshold): the global bound, or PROSAC's own when the sampler
-/// ranks the data and some prefix of the best-ranked ones proves the model sooner.
-fn draws_needed<Smp: Sampler>(
+/// residuals by row): the global bound, or PROSAC's own when the sampler
+/// ranks the data, the scorer allows it ([`Scorer::PROSAC_STOP`]) and some prefix of the
+/// best-ranked data proves the model sooner.
+fn draws_needed<S: Scorer, Smp: Sampler>(
     sampler: &Smp,
+    scorer: S,
     r2: &[f64],
-    t2: f64,
     inliers: usize,
     sprt: &Sprt,
     confidence: f64,
 ) -> (usize, Option<Prefix>) {
     let n = r2.len();
     let global = consensus_bound(inliers, n, confidence, sprt.acceptance());
-    let Some(ranked) = sampler.ranked() else {
+    let Some(ranked) = sampler.ranked().filter(|_| S::PROSAC_STOP) else {
         return (global, None);
     };
+    let t2 = scorer.threshold_sq();
     let flags = ranked.iter().map(|&row| r2[row] < t2);
     match prosac_bound(flags, n, sprt.delta, confidence, sprt.acceptance()) {
         Some((k, prefix)) if k < global => (k, Some(prefix)),
@@ -256,11 +258,10 @@ fn run_impl<S: Scorer, Smp: Sampler, const FMA: bool>(
                 }
                 let w = cand.inliers as f64 / n as f64;
                 sprt.set_epsilon(w);
-                let t2 = scorer.threshold_sq();
                 (needed_draws, cand.prefix) = draws_needed(
                     sampler,
+                    scorer,
                     &scratch.r2[..n],
-                    t2,
                     cand.inliers,
                     &sprt,
                     cfg.confidence,

@@ -120,8 +120,9 @@ pub struct RobustOptions<'a> {
     /// sequence. Default: `0`.
     pub seed: u64,
     /// Per-match quality, **higher is better** (e.g. the negated ratio-test value). When
-    /// given, PROSAC sampling draws from the best matches first, and the search may also stop
-    /// on PROSAC's own criterion: once some prefix of the best-ranked matches (at least
+    /// given, PROSAC sampling draws from the best matches first, and with the hard-threshold
+    /// methods (`Ransac`, `Msac`, `LoRansac`) the search may also stop on PROSAC's own
+    /// criterion: once some prefix of the best-ranked matches (at least
     /// [`PROSAC_MIN_PREFIX`](crate::robust::PROSAC_MIN_PREFIX)) holds more of the model's
     /// inliers than a wrong model would, and enough samples were drawn within it for the
     /// `confidence` at that prefix's inlier ratio. A quality that ranks inliers first thus ends

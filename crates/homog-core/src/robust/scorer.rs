@@ -18,6 +18,12 @@ pub(crate) trait Scorer: Copy + Send + Sync {
     /// compaction then stores 1 instead of computing each weight. No default, so that a
     /// scorer with its own weights cannot inherit `true` by accident.
     const HARD: bool;
+    /// Whether the loop may stop on PROSAC's own criterion. It certifies the largest hard
+    /// support within a prefix of the ranking, which is what a hard-threshold score ranks
+    /// models by. A soft score (σ-consensus++) ranks them by a quality that further hypotheses
+    /// keep improving once that support is found, so it keeps the global bound alone. No
+    /// default, as for [`Scorer::HARD`].
+    const PROSAC_STOP: bool;
     /// Whether [`Scorer::cost_bound`] is cheaper than [`Scorer::cost`]: the scoring kernel
     /// then sums the bound block by block (for its early bail) and the exact cost once, over
     /// the kept residuals of a model it scored to the end.
@@ -48,6 +54,7 @@ pub(crate) struct RansacScorer {
 
 impl Scorer for RansacScorer {
     const HARD: bool = true;
+    const PROSAC_STOP: bool = true;
     #[inline(always)]
     fn cost(&self, r2: f64) -> f64 {
         if r2 < self.threshold_sq {
@@ -71,6 +78,7 @@ pub(crate) struct MsacScorer {
 
 impl Scorer for MsacScorer {
     const HARD: bool = true;
+    const PROSAC_STOP: bool = true;
     #[inline(always)]
     fn cost(&self, r2: f64) -> f64 {
         // a plain select (one `vminpd`); NaN fails the comparison and costs t².
@@ -95,6 +103,7 @@ pub(crate) struct TukeyScorer {
 
 impl Scorer for TukeyScorer {
     const HARD: bool = false;
+    const PROSAC_STOP: bool = false;
     #[inline(always)]
     fn cost(&self, r2: f64) -> f64 {
         if r2 < self.threshold_sq {

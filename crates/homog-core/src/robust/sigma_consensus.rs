@@ -199,6 +199,9 @@ impl PartialEq for SigmaConsensusScorer {
 
 impl Scorer for SigmaConsensusScorer {
     const HARD: bool = false;
+    // with PROSAC's stop, magsac ended graf's search (homogr_sift) on the forward-cost model
+    // its σ-consensus++ quality would have replaced, 0.93 → 1.84 px
+    const PROSAC_STOP: bool = false;
     const BOUNDED: bool = true;
     /// MSAC's `min(r², t²)`: the loss is concave in `s = r²/t²` (its derivative, the weight,
     /// falls), with `loss(0) = 0` and `loss(1) = 1`, so `loss(s) ≥ s` — and so is the table's
