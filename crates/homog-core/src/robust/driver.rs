@@ -108,13 +108,14 @@ fn draws_needed<S: Scorer, Smp: Sampler>(
     confidence: f64,
 ) -> (usize, Option<Prefix>) {
     let n = r2.len();
-    let global = consensus_bound(inliers, n, confidence, sprt.acceptance());
+    let acceptance = sprt.acceptance();
+    let global = consensus_bound(inliers, n, confidence, acceptance);
     let Some(ranked) = sampler.ranked().filter(|_| S::PROSAC_STOP) else {
         return (global, None);
     };
     let t2 = scorer.threshold_sq();
     let flags = ranked.iter().map(|&row| r2[row] < t2);
-    match prosac_bound(flags, n, sprt.delta, confidence, sprt.acceptance()) {
+    match prosac_bound(flags, n, sprt.delta, confidence, acceptance) {
         Some((k, prefix)) if k < global => (k, Some(prefix)),
         _ => (global, None),
     }

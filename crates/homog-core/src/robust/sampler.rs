@@ -149,7 +149,7 @@ pub const PROSAC_T_N: f64 = 200_000.0;
 /// of the `n − 1` before it; the prefix grows when the draw count reaches `T'_n`, which follows
 /// `T_{n+1} = T_n (n + 1) / (n + 1 − m)` from `T_m = T_N · Π_{i<m} (m − i) / (N − i)`. Once
 /// it holds all N data, samples are uniform. The sampler follows it draw by draw; PROSAC's
-/// stop replays it to know how many draws stayed within a prefix.
+/// stop uses [`prosac_draws_within`], a closed-form lower bound of it.
 #[derive(Debug, Clone)]
 pub(crate) struct ProsacSchedule {
     n_total: usize,

@@ -71,7 +71,8 @@ pub const PROSAC_NON_RANDOM_PSI: f64 = 0.05;
 pub const PROSAC_MIN_PREFIX: usize = 20;
 
 /// Step between the prefix sizes PROSAC's stop tries (each 1/32 larger than the last): the
-/// bound changes slowly with the size, and trying every size would cost a logarithm each.
+/// bound changes slowly with the size, and the scan runs at every new best, so a few dozen
+/// sizes serve where every one would cost a square root each.
 const PROSAC_PREFIX_STEP: f64 = 1.0 / 32.0;
 
 /// Whether `inliers` of the `n` best-ranked data are more than a random (wrong) model's
@@ -151,18 +152,18 @@ pub(crate) fn prosac_bound(
         if ratio <= best_ratio || !prosac_non_random(count, n, beta) {
             continue;
         }
-        let k = required_draws(ratio, confidence, acceptance);
-        if k <= prosac_draws_within(n, n_total) {
-            best = Some((k, Prefix { n, inliers: count }));
+        let prefix = Prefix { n, inliers: count };
+        if let Some(k) = prosac_prefix_bound(prefix, n_total, confidence, acceptance) {
+            best = Some((k, prefix));
             best_ratio = ratio;
         }
     }
     best
 }
 
-/// The draws PROSAC's stop needs on an earlier-chosen `prefix` with another `acceptance` (the
-/// loop lowers it once it knows how often the inliers' samples pass the checks); `None` when
-/// the sampler outgrows the prefix first.
+/// The draws PROSAC's stop needs on `prefix` ([`consensus_bound`] over it alone); `None` when
+/// the sampler outgrows the prefix first. The loop calls it again on the chosen prefix with a
+/// lower `acceptance` once it knows how often the inliers' samples pass the checks.
 pub(crate) fn prosac_prefix_bound(
     prefix: Prefix,
     n_total: usize,
